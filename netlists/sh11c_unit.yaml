@@ -17,8 +17,6 @@
 # value x the power of k given above. Geometric identities are checked by
 # tests/test_full_unit.py.
 #
-# COMPONENT ORDER MATTERS (framework bug, see sh7v55_unit.yaml): `pistons` before `chambers`,
-# and beta reaches the bodies through `beta_bus`.
 description: SH11C-like fixed bent-axis unit (11.6 cm^3/rev assumed), full hydro-mechanical model
 
 parameters:
@@ -30,7 +28,7 @@ parameters:
                           #   V_g = n_p pi/4 D_pi^2 2 R_A sin(beta) = 11.62 cm^3/rev
   theta_0: 0 deg          # phase of piston 0 (0: at inner dead centre at shaft angle 0)
   R_B: 18.0 mm            # R_A (1 + cos beta) / 2 = 18.01 mm (symmetric piston tilt)
-  L_OM: 17.5 mm           # scaled (30 mm x k = 17.3): s_IDC = |A B| = 9.55 mm = ball radius
+  L_OM: 17.5 mm           # scaled (30 mm x k = 17.3): ball centre to bore mouth at IDC 9.55 mm = ball radius
                           #   4.6 mm + 4.9 mm neck
   L_cb: 40 mm             # guided length at IDC 30.4 mm + dead-volume length 9.6 mm
   # --- fluid part ------------------------------------------------------------------------
@@ -50,9 +48,12 @@ parameters:
   # --- leakage gaps (not scaled: tolerances) -----------------------------------------------
   h_PC: 15 um             # lit 10-25 um: piston / bore clearance (a small bore is held to the
                           #   tighter half of the range)
-  L_pi: 40 mm             # scaled (70 mm x k = 40.3): guided length 30.4 mm (IDC) .. 14.5 mm
-                          #   (ODC) = 1.26 D_pi
-  L_pc0: 30.4 mm          # = L_pi - s_IDC
+  L_pi: 39.9 mm           # scaled (70 mm x k = 40.3): ball centre -> head centre B_i;
+                          #   guided length 30.4 mm (IDC) .. 14.4 mm
+  L_pc0: 30.38 mm         # = z_B0 - L_OM: the guided length at IDC (bore mouth at L_OM), for Eq. 17
+                          #   (PistonSet) and the leakage Q_L-PC (PistonGap): l_c = L_pc0 - stroke
+  z_B0: 47.878 mm         # = R_A sin(beta) + sqrt(L_pi^2 - (R_B - R_A cos beta)^2): z' of the head
+                          #   centre at inner dead centre, where the chamber holds V_dead (stroke 0)
   h_SJ: 10 um             # lit ~10 um: ball-joint gap
   D_sph: 9.2 mm           # 0.8 D_pi, as the SH7V55
   R_s: 4.6 mm             # = D_sph / 2
@@ -118,7 +119,6 @@ fluid: {type: fluid.ConstantOil, rho0: 850 kg/m^3, B: 1.5e9 Pa, mu0: 0.03 Pa*s, 
 #  the parent's fluid wins)
 
 components:
-  # pistons BEFORE chambers: see "COMPONENT ORDER MATTERS" above
   pistons:
     type: bentaxis.PistonSet
     n_p: $n_p
@@ -127,6 +127,8 @@ components:
     I_pi: $I_pi
     L_AG: $L_AG
     L_pi: $L_pi
+    z_B0: $z_B0
+    L_pc0: $L_pc0
     D_sph: $D_sph
     A_prf: $A_prf
     A_prm: $A_prm
@@ -136,10 +138,6 @@ components:
     C_d: $C_d
     R_m: $R_A               # churning radius (Eq. 20): the pitch radius
     friction: $friction
-  # beta from the plate to every body through a unit gain: a workaround for the same
-  # alias bug (otherwise the dynamic plate's state beta becomes the root of the beta alias
-  # class and plate_mode: dynamic fails to build, whatever the order)
-  beta_bus: {type: signal.Gain, k: 1}
   meter_A: {type: bentaxis.PortMeter}
   meter_B: {type: bentaxis.PortMeter}
   meter_case: {type: bentaxis.PortMeter}
@@ -154,6 +152,7 @@ components:
     V_dead: $V_dead
     theta_0: $theta_0
     p0: $p0_chambers
+    kinematics: stroke      # volumes from the pistons' strokes: one kinematics for fluid and bodies
     kinematic_torque: false # only the mechanical model (pistons -> shaft) carries torque
     state: $state
   # piston/bore leakage over the guided length l_c = L_pc0 - stroke (variable_length)
@@ -191,7 +190,6 @@ components:
     n_p: $n_p
     h2_assumption: $h2_assumption
     R_m: $R_B
-    L_B: $L_OM              # the contacts B_i at the bore mouths, on the front face
     theta_0: $theta_0
     L_OM: $L_OM
     L_cb: $L_cb
@@ -239,7 +237,8 @@ connections:
   - [timing.cA, chambers.A]
   - [timing.cB, chambers.B]
   - [chambers.angle, timing.angle]
-  - [chambers.stroke, pgap.stroke]
+  - [pistons.stroke, chambers.stroke_in, pgap.stroke]
+  - [pistons.v_sl, pgap.v]          # Couette flow of the bore gaps (Eq. 17's pressure part)
   - [chambers.case, pgap.a, bjgap.a, pistons.ch, block.ch]
   - [pgap.b, bjgap.b, gap_A.b, gap_B.b, chambers.housing, meter_case.a, pistons.case, block.case, plate.case]
   # one speed node for every rotating body; the shaft's flange is the exposed port
@@ -249,8 +248,7 @@ connections:
   - [pistons.B, block.B]
   - [block.O, shaft.O]
   - [block.vp, plate.cb]
-  - [plate.beta, beta_bus.u]
-  - [beta_bus.y, pistons.beta, chambers.beta, shaft.beta, block.beta]
+  - [plate.beta, pistons.beta, chambers.beta, shaft.beta, block.beta]
 
 ports:
   A: meter_A.a

@@ -23,7 +23,7 @@
 #   --set unit.arrangement=X        bearings in X arrangement
 #   --set unit.n_p=9                9 pistons (V_g x 9/7)
 #   --set unit.plate_mode=dynamic   beta a state of the swivel (Eq. 35 friction holds it)
-#   --set unit.beta="12.5 deg"      part displacement (mind the unit's KNOWN LIMITATION)
+#   --set unit.beta="12.5 deg"      part displacement
 #   fixed-displacement plate: `netlist: sh7v55_unit_fixed.yaml` in the unit line below,
 #   the SH11C-like unit: `netlist: sh11c_unit.yaml` (a sub-netlist instance's file cannot
 #   be overlaid; the exposed ports the rig uses are the same).

@@ -28,7 +28,7 @@
 #     plate (Table 7, steady mode: beta = beta0, servo force unknown) with its ServoPiston
 #     (Fig. 10).
 #
-# Every body reads beta from the plate's signal (through beta_bus) and the angle and speed
+# Every body reads beta from the plate's signal and the angle and speed
 # from one rotary node (the shaft's drive).
 # Overrides from a parent: every value below is a netlist parameter (`unit.h_CV: 12 um`);
 # structural switches: arrangement (O | X), n_p, h2_assumption (plane | none), plate_mode
@@ -44,23 +44,12 @@
 # Geometric identities that YAML cannot compute (no arithmetic) are written next to the
 # value and checked by tests/test_full_unit.py (test_unit_parameters_are_consistent).
 #
-# KNOWN LIMITATION of the assembled library model (tests/test_full_unit.py,
-# test_power_balance_*): the fluid part and the shaft side each close their power balance,
-# but between them the model is not energy-consistent - the pistons' axial pressure force
-# works with the ball's absolute velocity while the chamber volumes follow Eq. 12, and the
-# static plate's reaction moment M_vp_cb_z absorbs the power the pistons' contact forces
-# put into the rotating block. At this file's Fig. 13 point the shaft gets 3.5 % more power
-# than the fluid gives minus the losses (mean torque ~3.6 % high); at part displacement the
-# block term dominates (beta = 12.5 deg: 15 % of the power, torque ~15 % low).
+# Energy: one kinematics for the chambers and the piston bodies (PistonSet.stroke ->
+# chambers.stroke_in), the head force along the bore axis, a plate force without a moment
+# about z', Eq. 18 against the socket's rotation and the Couette flow of the bore gaps make
+# the unit energy-consistent: hydraulic power in = shaft power + the listed losses to ~1e-5
+# (tests/test_full_unit.py, test_power_balance_*).
 #
-# COMPONENT ORDER MATTERS (framework bug, reported): `pistons` must be declared before
-# `chambers`. Both differentiate the beta signal; the alias elimination
-# (solver/structure.py apply_aliases) substitutes an aliased variable and its first
-# derivative but not der(der(.)), so if the chambers' beta.u becomes the root of the beta
-# alias class the pistons' der(der(beta.u)) survives as a spurious unknown and the build
-# fails with "under-determined by 1" (free unknown: some piston or block force). For the
-# same reason beta reaches the bodies through `beta_bus` (a unit gain): with plate_mode:
-# dynamic the plate's state beta would otherwise be the root of the class.
 description: SH7V55-like variable bent-axis unit, full hydro-mechanical model (seed Fig. 12)
 
 parameters:
@@ -75,9 +64,9 @@ parameters:
                           #   R_A (1 + cos beta_max) / 2 = 31.26 mm: the bore circle between the
                           #   ball circle R_A and its projection R_A cos(beta) on the block, so
                           #   the tapered piston tilts symmetrically (max tilt ~1.5 mm / s)
-  L_OM: 30 mm             # design: O -> block front face along z' = plane of the bore mouths
-                          #   B_i. Piston length outside the block at inner dead centre
-                          #   s_IDC = |A B| = 16.2 mm = ball radius 8 mm + 8 mm neck
+  L_OM: 30 mm             # design: O -> block front face along z' = plane of the bore mouths.
+                          #   Ball centre to bore mouth at inner dead centre: 16.2 mm = ball
+                          #   radius 8 mm + 8 mm neck
   L_cb: 70 mm             # design: block length >= guided length at IDC (53.8 mm) + dead
                           #   volume length (V_dead / A_pi = 15.9 mm)
   # --- fluid part ------------------------------------------------------------------------
@@ -96,11 +85,13 @@ parameters:
   state: pressure         # chamber state: pressure (ODE states) or mass (cavitating pumps)
   # --- leakage gaps (constant film heights, the seed's calibration unknowns) -------------
   h_PC: 20 um             # lit 10-25 um: piston / bore radial clearance (Q_L-PC and Eq. 17)
-  L_pi: 70 mm             # design: ball centre -> end of the guided length (head end): the
-                          #   guided length l_c = L_pi - |A B| goes from 53.8 mm (IDC) to 26.1 mm
-                          #   (ODC) = 1.3 D_pi, the usual minimum
-  L_pc0: 53.8 mm          # = L_pi - s_IDC: the same guided length at IDC for the leakage
-                          #   Q_L-PC (PistonGap: l_c = L_pc0 - stroke)
+  L_pi: 70 mm             # design: ball centre A_i -> head centre B_i (the piston's pivot in
+                          #   its bore, the seed's B_i): the guided length l_c goes from 53.8 mm
+                          #   (IDC) to 26.1 mm (ODC) = 1.3 D_pi, the usual minimum
+  L_pc0: 53.84 mm         # = z_B0 - L_OM: the guided length at IDC (bore mouth at L_OM), for Eq. 17
+                          #   (PistonSet) and the leakage Q_L-PC (PistonGap): l_c = L_pc0 - stroke
+  z_B0: 83.844 mm         # = R_A sin(beta) + sqrt(L_pi^2 - (R_B - R_A cos beta)^2): z' of the head
+                          #   centre at inner dead centre, where the chamber holds V_dead (stroke 0)
   h_SJ: 10 um             # lit ~10 um: ball-joint gap
   D_sph: 16 mm            # design: ball diameter 0.8 D_pi (usual 0.75-0.85 D_pi)
   R_s: 8 mm               # = D_sph / 2: the ball radius of the ball-joint leakage
@@ -189,7 +180,6 @@ fluid: {type: fluid.ConstantOil, rho0: 850 kg/m^3, B: 1.5e9 Pa, mu0: 0.03 Pa*s, 
 #  the parent's fluid wins)
 
 components:
-  # pistons BEFORE chambers: see "COMPONENT ORDER MATTERS" above
   pistons:
     type: bentaxis.PistonSet
     n_p: $n_p
@@ -198,6 +188,8 @@ components:
     I_pi: $I_pi
     L_AG: $L_AG
     L_pi: $L_pi
+    z_B0: $z_B0
+    L_pc0: $L_pc0
     D_sph: $D_sph
     A_prf: $A_prf
     A_prm: $A_prm
@@ -207,10 +199,6 @@ components:
     C_d: $C_d
     R_m: $R_A               # churning radius (Eq. 20): the pitch radius
     friction: $friction
-  # beta from the plate to every body through a unit gain: a workaround for the same
-  # alias bug (otherwise the dynamic plate's state beta becomes the root of the beta alias
-  # class and plate_mode: dynamic fails to build, whatever the order)
-  beta_bus: {type: signal.Gain, k: 1}
   meter_A: {type: bentaxis.PortMeter}
   meter_B: {type: bentaxis.PortMeter}
   meter_case: {type: bentaxis.PortMeter}
@@ -225,6 +213,7 @@ components:
     V_dead: $V_dead
     theta_0: $theta_0
     p0: $p0_chambers
+    kinematics: stroke      # volumes from the pistons' strokes: one kinematics for fluid and bodies
     kinematic_torque: false # only the mechanical model (pistons -> shaft) carries torque
     state: $state
   # piston/bore leakage over the guided length l_c = L_pc0 - stroke (variable_length)
@@ -262,7 +251,6 @@ components:
     n_p: $n_p
     h2_assumption: $h2_assumption
     R_m: $R_B
-    L_B: $L_OM              # the contacts B_i at the bore mouths, on the front face
     theta_0: $theta_0
     L_OM: $L_OM
     L_cb: $L_cb
@@ -325,7 +313,8 @@ connections:
   - [timing.cA, chambers.A]
   - [timing.cB, chambers.B]
   - [chambers.angle, timing.angle]
-  - [chambers.stroke, pgap.stroke]
+  - [pistons.stroke, chambers.stroke_in, pgap.stroke]
+  - [pistons.v_sl, pgap.v]          # Couette flow of the bore gaps (Eq. 17's pressure part)
   - [chambers.case, pgap.a, bjgap.a, pistons.ch, block.ch]
   - [pgap.b, bjgap.b, gap_A.b, gap_B.b, chambers.housing, meter_case.a, pistons.case, block.case, plate.case, bleed_1.b, bleed_2.b]
   # one speed node for every rotating body; the shaft's flange is the exposed port
@@ -335,8 +324,7 @@ connections:
   - [pistons.B, block.B]
   - [block.O, shaft.O]
   - [block.vp, plate.cb]
-  - [plate.beta, beta_bus.u]
-  - [beta_bus.y, pistons.beta, chambers.beta, shaft.beta, block.beta]
+  - [plate.beta, pistons.beta, chambers.beta, shaft.beta, block.beta]
   # displacement control
   - [plate.servo, servo.rod]
   - [servo.a, bleed_1.a]

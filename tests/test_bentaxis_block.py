@@ -40,14 +40,17 @@ class ChamberPressures(Component, type_name="test_block.ChamberPressures"):
 
 
 class PistonForces(Component, type_name="test_block.PistonForces"):
-    """Applies the known forces F_(pi-cb),i on the block at B_i; defines nothing else."""
+    """Applies the known forces F_(pi-cb),i on the block at B_i, with the heads at the depth
+    z_B on the bore axes (the block defines the axes, the pistons the depth)."""
     n_p = Param("1", N_P, "number of pistons", structural=True)
     B = FrameForce("O'", "n_p")
+    z_B = Param("m", 0.040, "depth of the heads on the bore axes")
     fx = Param("N", [0.0] * N_P, "", array=True)
     fy = Param("N", [0.0] * N_P, "", array=True)
     fz = Param("N", [0.0] * N_P, "", array=True)
 
     def equations(self, m):
+        m.eq(self.B.r[:, 2], ca.repmat(self.z_B, self.n_p, 1), "depth")
         # this component's f is the force ON it; the block receives the opposite
         m.eq(self.B.f, -ca.horzcat(self.fx, self.fy, self.fz), "force")
 
@@ -141,20 +144,33 @@ def test_equilibrium_residuals_and_plane_assumption():
     assert np.abs(res["blk.O.f.x"]).max() < 1e-9 * big
     assert np.abs(res["blk.O.f.y"]).max() < 1e-9 * big
     assert np.allclose(res["blk.O.f.z"], 3000.0)                     # pivot spring F_pre
-    # the port moment is the transport moment from H_2 plus the balancing and viscous ones
-    t = vec(res, "blk.vp.t")
-    tr = np.cross(H2 - vec(res, "blk.vp.r"), vec(res, "blk.vp.f"))
+    # the port moment: the plate's axial force at H_2, its lateral force at the axis point
+    # of the rear plane (no moment about z'), and the viscous moment (Eq. 32)
+    t, r_vp, F_vp = vec(res, "blk.vp.t"), vec(res, "blk.vp.r"), vec(res, "blk.vp.f")
+    z = np.zeros_like(res.t)
+    F_ax = np.stack([z, z, F_vp[:, 2]], 1)
+    F_lat = np.stack([F_vp[:, 0], F_vp[:, 1], z], 1)
+    r_lat = np.stack([z, z, H2[:, 2]], 1)
+    tr = np.cross(H2 - r_vp, F_ax) + np.cross(r_lat - r_vp, F_lat)
     assert np.allclose(t[:, :2], tr[:, :2], rtol=0, atol=1e-9 * big)
-    assert np.allclose(t[:, 2], tr[:, 2] + res["blk.M_vp_cb_z"] + res["blk.M_cb_visc"],
-                       rtol=0, atol=1e-9 * big)
-    # B_i on the pitch circle in the plane L_B, in phase with theta_i (Eq. 10 form)
+    assert np.allclose(t[:, 2], res["blk.M_cb_visc"], rtol=0, atol=1e-9 * big)
+    # the x', y' moments are those of the whole force at H_2 (A.1's H_2 is unchanged)
+    whole = np.cross(H2, F_vp)
+    assert np.allclose((np.cross(r_vp, F_vp) + t)[:, :2], whole[:, :2], rtol=0,
+                       atol=1e-9 * big)
+    # bore axes on the pitch circle, in phase with theta_i (Eq. 10 form); depth the pistons
     B = rows(res, "blk.B.r")
     th = res["spd.flange.phi"][:, None] + 2 * np.pi * np.arange(N_P) / N_P
     assert np.allclose(B[..., 0], -0.0328 * np.sin(th), atol=1e-12)
     assert np.allclose(B[..., 1], 0.0328 * np.cos(th), atol=1e-12)
     assert np.allclose(B[..., 2], 0.040)
-    # the drive supplies the block's losses (Eq. 32 + 33), power dissipated
-    assert np.allclose(res["blk.drive.tau"], -(res["blk.M_cb_visc"] + res["blk.M_cb_cl"]))
+    # the drive supplies the block's losses (Eq. 32 + 33) and takes the z' moment of the
+    # piston forces (the synchronising torque)
+    M_pi_z = np.cross(B, rows(res, "blk.B.f")).sum(axis=1)[:, 2]
+    assert np.allclose(res["blk.drive.tau"], -(res["blk.M_cb_visc"] + res["blk.M_cb_cl"]
+                                               + M_pi_z), rtol=1e-12, atol=1e-9 * big)
+    assert np.allclose(res["blk.M_cb_sync"], -M_pi_z, rtol=1e-12, atol=1e-9 * big)
+    assert np.abs(M_pi_z).max() > 1.0
     assert np.all(res["blk.P_loss"] > 0)
 
 
@@ -201,7 +217,7 @@ def test_no_assumption_is_under_determined_by_two():
     msg = str(err.value)
     assert "under-determined by 2" in msg
     allowed = {"blk.O.f.x", "blk.O.f.y", "piv.O.f.x", "piv.O.f.y", "blk.x_H2", "blk.y_H2",
-               "blk.M_vp_cb_z", "blk.vp.t.x", "blk.vp.t.y", "blk.vp.t.z",
+               "blk.drive.tau", "spd.flange.tau", "spd.tau", "blk.vp.t.x", "blk.vp.t.y", "blk.vp.t.z",
                "vp.cb.t.x", "vp.cb.t.y", "vp.cb.t.z"}
     assert len(err.value.free) == 2 and set(err.value.free) <= allowed, err.value.free
     for name in err.value.free:

@@ -127,7 +127,8 @@ def test_B3_B4_equilibrium_recomputed(case, request):
 def test_B7_torque_terms_recomputed(case, request):
     """Eq. B7: the flange torque is minus the sum of every moment on the shaft about z, each
     term recomputed: piston reaction moments from Eq. 10 positions x port forces, joint
-    friction moments, the bodies on the speed node (churning), seal, SKF rolling and sliding
+    friction moments, the bodies on the speed node (churning, the test block's synchronising
+    torque), seal, SKF rolling and sliding
     friction from the bearing loads, drag; the speed is constant (no J dw/dt)."""
     model, res = request.getfixturevalue(case)
     th = thetas(res)
@@ -138,7 +139,8 @@ def test_B7_torque_terms_recomputed(case, request):
     M_pi_sh_fr = M_A[..., 2].sum(0)
     assert np.allclose(res["sh.M_pi_sh"], M_pi_sh, rtol=1e-12, atol=1e-9)
     assert np.allclose(res["sh.M_pi_sh_fr"], M_pi_sh_fr, rtol=1e-12, atol=1e-12)
-    assert np.allclose(res["sh.M_bodies"], res["pis.M_cl"].sum(0), rtol=1e-12)
+    bodies = res["pis.M_cl"].sum(0) - res["blk.drive.tau"]    # churning + block's sync torque
+    assert np.allclose(res["sh.M_bodies"], bodies, rtol=1e-12)
     sg = np.tanh(W / 0.1)
     M_ss = -(s["M_ss0"] * sg + s["c_ss"] * W)
     M_drag = -s["c_drag"] * W
@@ -161,11 +163,11 @@ def test_B7_torque_terms_recomputed(case, request):
     assert np.allclose(res["sh.M_ss"], M_ss, rtol=1e-12)
     assert np.allclose(res["sh.M_drag"], M_drag, rtol=1e-12)
     assert np.max(np.abs(res["sh.M_J"])) < 1e-9
-    total = -(M_pi_sh + M_pi_sh_fr + res["pis.M_cl"].sum(0) + M_ss + M_rr + M_sl + M_drag)
+    total = -(M_pi_sh + M_pi_sh_fr + bodies + M_ss + M_rr + M_sl + M_drag)
     assert np.max(np.abs(res["sh.M_torque"] - total)) < 1e-9 * np.max(np.abs(M_pi_sh))
     assert np.allclose(res["src.tau"], res["sh.M_torque"], rtol=1e-12)
     # every loss takes power from the flange (motor: less torque delivered)
-    for k in ("sh.M_ss", "sh.M_rr", "sh.M_sl", "sh.M_drag", "sh.M_bodies"):
+    for k in ("sh.M_ss", "sh.M_rr", "sh.M_sl", "sh.M_drag", "pis.M_cl"):
         assert np.all(res[k] < 0)
     if case == "full":
         assert np.max(np.abs(M_pi_sh_fr)) > 1e-3        # joint friction reaches the shaft

@@ -125,7 +125,9 @@ def test_unit_parameters_are_consistent(name):
     R_A, D = m("R_A"), m("D_pi")
     assert m("R_B") == pytest.approx(R_A * (1 + math.cos(beta)) / 2, abs=1e-4)
     s_idc = math.hypot(m("L_OM") - R_A * math.sin(beta), R_A * (1 - math.cos(beta)) / 2)
-    assert m("L_pc0") == pytest.approx(m("L_pi") - s_idc, abs=1e-4)
+    z_B0 = R_A * math.sin(beta) + math.sqrt(m("L_pi") ** 2 - (m("R_B") - R_A * math.cos(beta)) ** 2)
+    assert m("z_B0") == pytest.approx(z_B0, abs=1e-5)          # head centre at IDC
+    assert m("L_pc0") == pytest.approx(z_B0 - m("L_OM"), abs=1e-5)   # guided length at IDC
     assert m("L_pi") - math.hypot(m("L_OM") + R_A * math.sin(beta),
                                   R_A * (1 - math.cos(beta)) / 2) > 1.2 * D   # guided at ODC
     assert s_idc > m("D_sph") / 2                                             # ball clears
@@ -244,9 +246,7 @@ def power_terms(model, res, k=2):
     sh = lambda name: w(U + "shaft." + name)           # noqa: E731
     P["out"] = w.mean(-sh("M_torque") * om)
     P["L_B7"] = w.mean(-(sh("M_ss") + sh("M_rr") + sh("M_sl") + sh("M_drag") + sh("M_J")) * om)
-    P["L_bodies"] = w.mean(-sh("M_bodies") * om)      # churning Eq. 20, block Eq. 32-33
-    dp = pch - pc[None]
-    P["prB"] = w.mean((dp * w(U + "pistons.dV_ax")).sum(0))
+    P["node"] = w.mean(-sh("M_bodies") * om)          # what the bodies take from the node
     # kinematics in numpy: ball centres (Eq. 10), block points, shaft rotation, all in O'
     beta = float(w(U + "plate.beta.u")[0])
     R = R_unit(beta)
@@ -258,28 +258,44 @@ def power_terms(model, res, k=2):
     A_O = np.stack([-R_A * np.sin(th), R_A * np.cos(th), 0 * th], -1)
     assert np.abs(np.einsum("ij,ntj->nti", R, A_O) - A_r).max() < 1e-12      # Eq. 10
     B_r = rows3(w, U + "pistons.B.r", n)
+    L_pi = pval(model, U + "pistons.L_pi")
+    assert np.abs(np.linalg.norm(B_r - A_r, axis=-1) - L_pi).max() < 1e-12   # rigid piston
+    e_z = np.array([0, 0, 1.0])
+    v_sl = w(U + "pistons.v_sl")
     v_Bb = np.stack([-B_r[..., 1], B_r[..., 0], 0 * B_r[..., 0]], -1) * om[None, :, None]
-    w_sh = (R @ np.array([0, 0, 1.0]))[None, None, :] * om[None, :, None]
+    v_B = v_Bb + v_sl[..., None] * e_z                 # the head: block point + sliding
+    zP = out3(w, U + "pistons.z_P")
+    Om = out3(w, U + "pistons.Omega")
+    v_G = v_A + pval(model, U + "pistons.L_AG") * np.cross(Om, zP)
+    assert np.abs(v_A + L_pi * np.cross(Om, zP) - v_B).max() < 1e-9 * np.abs(v_B).max()
+    w_sh = (R @ e_z)[None, None, :] * om[None, :, None]
     A_f, A_t = rows3(w, U + "pistons.A.f", n), rows3(w, U + "pistons.A.t", n)
     B_f = rows3(w, U + "pistons.B.f", n)
     F_gt = out3(w, U + "pistons.F_g") + out3(w, U + "pistons.F_t")
+    F_prB = out3(w, U + "pistons.F_prB")
     dot = lambda a, b: (a * b).sum(-1).sum(0)          # noqa: E731
+    dp = pch - pc[None]
+    P["prB"] = w.mean(dot(F_prB, v_B))                 # head forces (Eq. 14)
+    P["prB_dV"] = w.mean((dp * w(U + "pistons.dV_ax")).sum(0))
     P["pi_sh"] = w.mean(sh("M_pi_sh") * om)            # B7's piston reaction moment
     P["pi_sh_numpy"] = w.mean(-dot(A_f, v_A))          # = -sum F_(sh-pi) . v_A
-    P["gt"] = w.mean(dot(F_gt, v_A))
-    P["Bf_block"] = w.mean(dot(B_f, v_Bb))             # pistons -> block: -(this)
-    P["Bf_rel"] = w.mean(dot(B_f, v_A - v_Bb))
+    P["gt"] = w.mean(dot(F_gt, v_G) + dot(out3(w, U + "pistons.M_inertia"), Om))
+    P["Bf"] = w.mean(dot(B_f, v_B))                    # block contact + bore film on pistons
+    P["Bf_block"] = w.mean(dot(B_f, v_Bb))             # = -(contact power into the block)
+    P["At"] = w.mean(dot(A_t, Om))
     P["joint_sh"] = w.mean(sh("M_pi_sh_fr") * om)      # B7's friction reaction moment
     P["joint_sh_numpy"] = w.mean(-dot(A_t, w_sh))
-    # physical loss terms of the piston contacts
+    P["contact"] = w.mean(w(U + "block.P_contact"))
+    # physical loss terms: bodies in the case oil and the plate film (Eq. 20, 32, 33)
+    P["L_bodies"] = w.mean(-(w(U + "block.M_cb_visc") + w(U + "block.M_cb_cl")
+                             + w(U + "pistons.M_cl").sum(0)) * om)
+    # piston contacts: bore (Eq. 17 shear + Eq. 19), ball joint (Eq. 18 against the socket)
     h, D = pval(model, U + "pistons.h_pi_cb"), pval(model, U + "pistons.D_pi")
     F_ann = -math.pi * ((D + h) ** 2 - D ** 2) / 4 * dp             # Eq. 17 pressure part
-    v_sl = w(U + "pistons.v_sl")
     F_shear = w(U + "pistons.F_visc") - F_ann + w(U + "pistons.F_fr")
-    P["L_bore"] = w.mean(-(F_shear * v_sl).sum(0))                  # Eq. 17 shear + Eq. 19
+    P["L_bore"] = w.mean(-(F_shear * v_sl).sum(0))
     P["annulus"] = w.mean((F_ann * v_sl).sum(0))                     # work of Eq. 17's p term
-    Om = out3(w, U + "pistons.Omega")
-    P["L_joint"] = w.mean(-dot(A_t, Om - w_sh))       # Eq. 18 against the socket's rotation
+    P["L_joint"] = w.mean(-dot(A_t, Om - w_sh))
     return P
 
 
@@ -306,52 +322,76 @@ def test_power_balance_shaft_side_identity(main):
     """Shaft side, term by term (every term recomputed from the port forces and Eq. 10 in
     numpy): power to the dynamometer = piston reaction power (B7's M_pi_sh w
     = -sum F_(sh-pi).v_A) + joint friction reaction (M_pi_sh_fr w) - seal, bearing and drag
-    losses (B7) - churning and block losses (the bodies' drive torque), and, by Eq. 23, the
-    piston reaction power = the pressure force's power sum (p_i - p_ca) dV_ax,i + weight and
-    inertia + the block contact forces' power. Round-off tolerance (1e-9)."""
+    losses (B7) - what the bodies take from the speed node (their losses minus the contact
+    power the block's drive returns); and, by the pistons' virtual power (rigid bodies,
+    Table 2 with d'Alembert's forces), the piston reaction power = head forces + weight and
+    inertia + block and bore-film forces + joint moments, each with its point's velocity
+    (the head B_i: a block point plus the sliding v_sl along z'). Round-off tolerance."""
     model, res = main
     P = power_terms(model, res)
     tol = 1e-9 * P["out"]
     assert abs(P["pi_sh"] - P["pi_sh_numpy"]) < tol
     assert abs(P["joint_sh"] - P["joint_sh_numpy"]) < tol
-    assert abs(P["out"] - (P["pi_sh"] + P["joint_sh"] - P["L_B7"] - P["L_bodies"])) < tol
-    assert abs(P["pi_sh"] - (P["prB"] + P["gt"] + P["Bf_block"] + P["Bf_rel"])) < tol
+    assert abs(P["out"] - (P["pi_sh"] + P["joint_sh"] - P["L_B7"] - P["node"])) < tol
+    assert abs(P["node"] - (P["L_bodies"] - P["contact"])) < tol
+    assert abs(P["contact"] + P["Bf_block"]) < tol
+    assert abs(P["pi_sh"] - (P["prB"] + P["gt"] + P["Bf"] + P["At"])) < 1e-8 * P["out"]
+    assert abs(P["Bf"] - (P["Bf_block"] + P["annulus"] - P["L_bore"])) < tol
+    assert abs(P["At"] - (-P["L_joint"] - P["joint_sh_numpy"])) < tol
     assert 0 < P["L_B7"] < 0.02 * P["out"] and 0 < P["L_bodies"] < 0.02 * P["out"]
     assert abs(P["gt"]) < 1e-6 * P["out"]      # weight and inertia: no work over a revolution
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the assembled library model is not energy-consistent: at the Fig. 13 point it delivers "
-    "3.45 % of the hydraulic power (527 W) more than the fluid gives minus the losses. "
-    "(1) -556 W: the pistons' pressure force acts along the piston axis with the absolute "
-    "velocity of the ball (power sum dp dV_ax) while the chambers' volumes follow Eq. 12 "
-    "(stroke relative to the block) and the block gets no reaction of the force's lateral "
-    "part; (2) +66 W: the power the pistons' contact forces put into the rotating block is "
-    "absorbed by the plate's reaction moment M_vp_cb_z (1.17 kW = 15 % at beta = 12.5 deg); "
-    "(3) -37 W: Eq. 18 takes the friction's sign from the axis rotation (delta', lambda') in "
-    "O', not from the rotation relative to the shaft's socket (relative to the socket the "
-    "joint friction does -31 W), plus Eq. 17's pressure force on the gap annulus without a "
-    "volume term (+30 W) and the pistons' unbalanced z' moments (no spin equation)"))
 def test_power_balance_hydraulic_to_shaft(main):
-    """The physical balance over a revolution at periodic state:
+    """The physical balance over a revolution at periodic state (issue 5's must-show):
 
         hydraulic power in (p_B Q_B - p_A Q_A - p_case Q_case, as flow exergy)
-          = shaft power out + throttling in the valve plate + leakages
-            + seal, bearings, drag (Eq. B7) + churning and block (Eq. 20, 32, 33)
+          = shaft power out + d(stored)/dt + throttling in the valve plate + leakages
+            + seal, bearings, drag (Eq. B7) + churning and block film (Eq. 20, 32, 33)
             + piston/bore friction (Eq. 17 shear, Eq. 19) + ball-joint friction (Eq. 18)
 
-    to 1e-3 of the hydraulic power. The tolerance is that of the loss terms themselves: the
-    ball-joint power is taken with the piston's axis rotation (its spin about the axis is not
-    modelled: |A.t . z_P| ~ 5 % of the joint friction, ~1e-4 of the power), the other terms
-    are exact to the ~1e-6 of the quadrature. Expected to fail: see the xfail reason; the
-    two tests above show where the fluid part and the shaft side close."""
+    to 1e-4 of the hydraulic power. The leakages are the exergy drops of the gap flows,
+    which include the Couette flow the pistons drag through the bore gaps; its work is that
+    of Eq. 17's pressure part on the pistons, which enters with the opposite sign. That it
+    closes rests on one kinematics for the chambers and the bodies (PistonSet.stroke), the
+    head force along the bore axis, a plate force without a moment about z' and Eq. 18
+    against the socket's rotation (see library/bentaxis/pistons.py and block.py); the fluid
+    part and the shaft side are each exact (tests above)."""
     model, res = main
     P = power_terms(model, res)
     losses = (P["L_valveplate"] + P["L_leak"] + P["L_B7"] + P["L_bodies"] + P["L_bore"]
-              + P["L_joint"])
+              + P["L_joint"] - P["annulus"])
     resid = P["hyd"] - P["dE"] - P["out"] - losses
-    assert P["L_joint"] > 0 and abs(P["prB"] - P["fluid"]) < 1e-3 * P["hyd"]
-    assert abs(resid) < 1e-3 * P["hyd"], (resid / P["hyd"], P)
+    assert P["L_joint"] > 0 and P["L_bore"] > 0
+    assert abs(P["prB"] - P["fluid"]) < 1e-5 * P["hyd"]      # one kinematics
+    assert abs(P["prB_dV"] - P["fluid"]) < 1e-5 * P["hyd"]
+    assert abs(resid) < 1e-4 * P["hyd"], (resid / P["hyd"], P)
+    # the loss outputs a map reports (losses: auto) are these terms
+    w = Window(res, 2)
+    out = lambda k: w.mean(w(U + k))                   # noqa: E731
+    tol = 1e-9 * P["hyd"]
+    assert abs(out("pistons.P_loss_joint") - P["L_joint"]) < tol
+    assert abs(out("pistons.P_loss_bore") - P["L_bore"]) < tol
+    assert abs(out("pistons.P_annulus") - P["annulus"]) < tol
+    assert abs(out("pistons.P_loss_churn") + out("block.P_loss") - P["L_bodies"]) < tol
+    B7 = sum(out(f"shaft.P_loss_{k}") for k in ("seal", "rolling", "sliding", "drag"))
+    assert abs(B7 - P["L_B7"]) < tol          # M_J: no work over a revolution at constant w
+
+
+def test_power_balance_at_part_displacement():
+    """The same balance at beta = 12.5 deg (half displacement, one override), where the
+    plate's and the block's moments about z' matter most (a plate reaction moment about z'
+    would take ~15 % of the power here)."""
+    model = build(load_rig({"unit.beta": "12.5 deg"}))
+    res = run_revs(model, 3)
+    P = power_terms(model, res)
+    losses = (P["L_valveplate"] + P["L_leak"] + P["L_B7"] + P["L_bodies"] + P["L_bore"]
+              + P["L_joint"] - P["annulus"])
+    resid = P["hyd"] - P["dE"] - P["out"] - losses
+    V_g = 7 * math.pi / 4 * pval(model, U + "pistons.D_pi") ** 2 * 2 * \
+        pval(model, U + "shaft.R_A") * math.sin(math.radians(12.5))
+    assert P["hyd"] == pytest.approx(V_g * 150e5 * W / (2 * math.pi), rel=0.05)
+    assert abs(resid) < 1e-4 * P["hyd"], (resid / P["hyd"], P)
 
 
 # ----------------------------------------------------------------------------- equilibrium
@@ -383,11 +423,11 @@ def test_every_body_in_equilibrium_at_every_output_time(main):
     assert check([F_g, F_t, F_prB, A_f, B_f], "Eq. 23") > 4e3
     check([np.cross(G - B_r, F_g + F_t), np.cross(A_r - B_r, A_f), A_t,
            out3(w, U + "pistons.M_inertia")], "Eq. 24", slice(0, 2))
-    # pressure force along the axis, magnitude (p_ch - p_ca) A_pi
-    zP = out3(w, U + "pistons.z_P")
+    # head force along the bore axis z', magnitude (p_ch - p_ca) A_pi
     dp = w(U + "chambers.p") - w(U + "meter_case.a.p")[None]
     A_pi = math.pi / 4 * pval(model, U + "pistons.D_pi") ** 2
-    assert np.allclose(F_prB, -(dp * A_pi)[..., None] * zP, rtol=0, atol=1e-9 * 5e3)
+    assert np.allclose(F_prB, -(dp * A_pi)[..., None] * np.array([0, 0, 1.0]), rtol=0,
+                       atol=1e-9 * 5e3)
     # block: A1, A2 about O
     z = np.zeros_like(w.t)
     zf = lambda k: np.stack([z, z, w(U + f"block.{k}")], -1)      # noqa: E731
@@ -467,7 +507,7 @@ def test_fixed_and_variable_plate_give_the_same_torque(base_means):
     Fz_v = res_v["unit.plate.F_co_vp.z"][-1]
     Fz_f = res_f["unit.plate.F_co_vp.z"][-1]
     assert abs(Fz_f - Fz_v) > 10.0                  # the plates are held differently
-    assert abs(res_v["unit.plate.F_hold"][-1]) > 100.0   # the positioner holds beta
+    assert abs(res_v["unit.plate.F_hold"][-1]) > 10.0    # the positioner holds beta
 
 
 def test_O_and_X_bearings_same_piston_torque_other_bearing_loads(base_means):
@@ -536,10 +576,10 @@ def test_table5_without_the_plane_assumption_is_under_determined_by_two():
     # and the pivot reactions, and the message names them
     under = set(err.value.under_vars)
     assert len(err.value.free) == 2 and set(err.value.free) <= under
-    assert {"unit.block.x_H2", "unit.block.y_H2", "unit.block.M_vp_cb_z"} <= under
+    assert {"unit.block.x_H2", "unit.block.y_H2"} <= under
     assert under & {"unit.block.O.f.x", "unit.shaft.O.f.x"}
     assert under & {"unit.block.O.f.y", "unit.shaft.O.f.y"}
-    assert "unit.block.M_vp_cb_z" in msg and "unit.block" in msg
+    assert "unit.block.x_H2" in msg and "unit.block" in msg
     for name in err.value.free:
         assert name in msg
 

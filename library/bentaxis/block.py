@@ -7,9 +7,10 @@ of the valve plate and, when the contact point saturates, the lateral reaction o
 
 Ports (frame O', O at the origin)
 ---------------------------------
-* ``B`` FrameForce("O'", n_p): piston / bore contacts. The block DEFINES r = OB_i', on the
-  pitch circle R_m in the plane z' = L_B, in phase with the ball joints A_i (Eq. 10 form,
-  ``laws.pitch_circle_points``): B_i = (-R_m sin th_i, R_m cos th_i, L_B),
+* ``B`` FrameForce("O'", n_p): piston / bore contacts. The block DEFINES the bore axes: the
+  x', y' of r = OB_i', on the pitch circle R_m, in phase with the ball joints A_i (Eq. 10 form,
+  ``laws.pitch_circle_points``): (B_i)_x'y' = (-R_m sin th_i, R_m cos th_i); the depth z'_B,i
+  of the piston head on its bore axis is the pistons' (``PistonSet``),
   th_i = phi + theta_0 + 2 pi i / n_p (phi the shaft angle at ``drive``; 0 at inner dead
   centre with the unit's rotation ``laws.R_unit_O_to_Oprime``). f = F_(pi-cb),i (the pistons'
   force on the block, their friction reaction included).
@@ -17,12 +18,16 @@ Ports (frame O', O at the origin)
   F_(sh-cb)z' = F_sp = F_pre + k_sp dx_sp (the pivot spring, section 3.1.1, pushes the block
   towards the plate), F_(sh-cb)x', y' = 0 unless H_2 saturates (below).
 * ``vp`` Frame("O'"): the valve-plate contact; r defined by the plate (the point of the z'
-  axis at L_OM + L_cb). f = F_(vp-cb), t = its transport moment from H_2 to r plus the
-  balancing moment M_(vp-cb)z' and the viscous moment of the gap (Eq. 32):
-      t = (H_2 - r) x F_(vp-cb) + (0, 0, M_vp_cb_z + M_cb_visc).
+  axis at L_OM + L_cb). f = F_(vp-cb), t = its moment about r: the plate's axial force acts
+  at H_2, its lateral force at the axis point of the rear plane (see "Plate force and
+  energy"), plus the viscous moment of the gap (Eq. 32):
+      t = (H_2 - r) x (0, 0, F_(vp-cb)z') + (0, 0, M_cb_visc).
 * ``ch`` (n_p), ``pA``, ``pB``, ``case``: hydraulic, pressures only (m = 0).
-* ``drive`` Rotary: reads phi, omega; tau = -(M_cb_visc + M_cb_cl), the torque the shaft
-  supplies for the block's losses (Eq. B7's M_cb_fr; M_cb_visc, M_cb_cl < 0 for omega > 0).
+* ``drive`` Rotary: reads phi, omega; tau = the synchronising torque the shaft puts on the
+  block so that it turns with the shaft: the unknown of the z' row of A2,
+  tau = -(M_cb_visc + M_cb_cl + sum_i (OB_i x F_(pi-cb),i)_z'). It carries the block's losses
+  (Eq. B7's M_cb_fr; M_cb_visc, M_cb_cl < 0 for omega > 0) and returns to the shaft the power
+  the pistons' contact forces put into the block (outputs M_cb_sync, P_contact).
 * ``beta`` SignalIn: the bent-axis angle (weight rotated with ``R_unit_O_to_Oprime``, Eq. 13).
 
 Geometry (a designer's parameterisation; the seed's Fig. 7 is not in the text)
@@ -75,7 +80,8 @@ Equilibrium (Table 5) and the position of H_2 (appendix A.1), ``h2_assumption``
 -------------------------------------------------------------------------------
 Known: weight F_cb_g at G_cb (0, 0, L_OM + G_frac L_cb), push, pull, tilt, case forces,
 piston forces at B_i, spring F_sp at O, churning and drive torques. Unknown: F_(vp-cb) (3),
-F_(sh-cb)x', y', H_2 = (x_H2, y_H2, L_OM + L_cb), M_vp_cb_z: 8 unknowns, 6 equations A1-A2.
+F_(sh-cb)x', y', H_2 = (x_H2, y_H2, L_OM + L_cb), the drive torque: 8 unknowns, 6 equations
+A1-A2.
 
 * ``none``: no assumption; the model is under-determined by 2 (structure check reports it).
 * ``plane`` (A.1): H_2 lies in the x'y'-parallel plane at L_OM + L_cb. The Vars x_H2, y_H2
@@ -85,7 +91,7 @@ F_(sh-cb)x', y', H_2 = (x_H2, y_H2, L_OM + L_cb), M_vp_cb_z: 8 unknowns, 6 equat
   H_2 = (x_H2, y_H2) rho_s / rho, rho = |(x_H2, y_H2)|, rho_s = ``smooth_saturation``(rho,
   R_contact, sat_width R_contact): the radial projection onto the contact disc (C1 corner).
   The six equations A1-A2 are then written with this H_2 and determine F_(vp-cb) (3),
-  F_(sh-cb)x', y' and M_vp_cb_z: inside the disc they give F_(sh-cb)x', y' = 0 exactly (the
+  F_(sh-cb)x', y' and the drive torque: inside the disc they give F_(sh-cb)x', y' = 0 exactly (the
   seed's first step); saturated, the plate's lateral force changes so that the moment about
   x', y' is carried at the boundary, and the shaft reactions F_(sh-cb)x', y' restore the
   force balance (the seed's "reintroduction of the shaft reactions"). 8 equations, 8
@@ -93,9 +99,19 @@ F_(sh-cb)x', y', H_2 = (x_H2, y_H2, L_OM + L_cb), M_vp_cb_z: 8 unknowns, 6 equat
   ``saturate: false``: the pure A.1 (H_2 free, F_(sh-cb)x', y' = 0). H_2 is M / F_z: the
   plate's axial reaction must not vanish (the pivot spring preload keeps it away from 0).
 
-Deviations and assumptions (documented choices): the drive torque appears in the z'
-equilibrium (the shaft supplies the losses, docs/bentaxis-mechanics.md), so M_vp_cb_z carries
-the other z' moments only; the lateral force of the inclined channels is neglected (as in the
+Plate force and energy (a documented choice). The block turns about z' and the plate does
+not, so any moment of the plate's force about z' would take power out of the block without a
+loss to show for it. A lubricated face of revolution about z' (the spherical face here) is
+pushed normal to itself, and such forces have no moment about z'; so the plate's force is
+taken as its axial part F_(vp-cb)z' at H_2 (the centre of pressure of the film, which is what
+the appendix A.1 plane locates) and its lateral part through the axis point of the rear
+plane, and its only moment about z' is Eq. 32's viscous one. The x', y' moments are the same
+as with the whole force at H_2 (they depend on the lateral force's z' only), so A.1's H_2 is
+unchanged. Where the seed balances the block's z' moments by a plate reaction, here the
+block turns with the shaft (as if synchronised by the pistons or a joint) and the z' row of
+A2 gives the synchronising torque at ``drive``.
+
+Deviations and assumptions (documented choices): the lateral force of the inclined channels is neglected (as in the
 seed); the block's inertia about x' is neglected when beta varies (quasi-static).
 """
 from __future__ import annotations
@@ -184,12 +200,11 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
     pA = Hydraulic(doc="port A pressure (no flow)")
     pB = Hydraulic(doc="port B pressure (no flow)")
     case = Hydraulic(doc="case pressure (no flow)")
-    drive = Rotary(doc="shaft speed node: phi, omega; tau = -(M_cb_visc + M_cb_cl)")
+    drive = Rotary(doc="shaft speed node: phi, omega; tau = synchronising torque (A2, z')")
     beta = SignalIn("rad", doc="bent-axis angle (magnitude)")
 
     # kinematics
     R_m = Param("m", 0.0328, "pitch radius of the piston contacts B_i", min=0)
-    L_B = Param("m", 0.040, "z' of the plane of the contacts B_i")
     theta_0 = Param("rad", 0.0, "phase of piston 0 (th_i = phi + theta_0 + 2 pi i / n_p)")
     # geometry
     L_OM = Param("m", 0.030, "distance O -> block front face along z'", min=0)
@@ -224,8 +239,6 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                nominal=0.01)
     y_H2 = Var("m", 0.0, "H_2 y' (plane: before the saturation on R_contact)", fixed=False,
                nominal=0.01)
-    M_vp_cb_z = Var("N*m", 0.0, "balancing moment of the plate on the block about z'",
-                    fixed=False, nominal=10.0)
 
     def validate(self):
         v, nm = self.values, self.name
@@ -268,7 +281,7 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         # ---------------------------------------------------------------- kinematics
         phi, w = self.drive.phi, self.drive.w
         th = piston_angles(phi, self.theta_0, n)
-        m.eq(self.B.r, pitch_circle_points(self.R_m, th, self.L_B), "B_position")
+        m.eq(self.B.r[:, 0:2], pitch_circle_points(self.R_m, th, 0)[:, 0:2], "bore_axes")
         z_R = self.L_OM + self.L_cb                     # rear plane (H_2, H_1R)
         # ---------------------------------------------------------------- pressures (no flow)
         m.eq(self.ch.m, 0, "ch_noflow")
@@ -319,7 +332,6 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                   + gap_viscous_moment(mu, w, self.h_CV, self.R_3, self.R_4, 2 * math.pi, R_s)
                   + gap_viscous_moment(mu, w, self.h_CV, self.R_2, self.R_3, span_band, R_s))
         M_cl = block_churning_moment(mu, w, self.D_cb, self.h_ca, self.L_cb)
-        m.eq(self.drive.tau, -(M_visc + M_cl), "drive_torque")
         # ---------------------------------------------------------------- equilibrium A1-A2
         F_sp = self.F_pre + self.k_sp * self.dx_sp
         m.eq(self.O.f[2], F_sp, "pivot_spring")
@@ -347,8 +359,12 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                 m.eq(self.O.f[0], 0, "A1_shaft_x")
                 m.eq(self.O.f[1], 0, "A1_shaft_y")
         H2 = ca.horzcat(hx, hy, z_R)
-        transport = cross_rows(H2 - self.vp.r, F_vp)
-        m.eq(self.vp.t, transport + ca.horzcat(0, 0, self.M_vp_cb_z + M_visc), "vp_moment")
+        # axial part at H_2, lateral part at the axis point of the rear plane (no moment
+        # about z' but Eq. 32's): see "Plate force and energy"
+        r_lat = ca.horzcat(0, 0, z_R)
+        transport = (cross_rows(H2 - self.vp.r, ca.horzcat(0, 0, F_vp[2]))
+                     + cross_rows(r_lat - self.vp.r, ca.horzcat(F_vp[0], F_vp[1], 0)))
+        m.eq(self.vp.t, transport + ca.horzcat(0, 0, M_visc), "vp_moment")
         m.eq(F_E + F_vp + ca.horzcat(F_sh[0], F_sh[1], 0), 0, "A1")
         tau_drive = self.drive.tau
         M_sum = (M_E + cross_rows(self.vp.r, F_vp) + self.vp.t
@@ -380,6 +396,10 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         m.output("M_cb_visc", M_visc, "N*m", "Eq. 32 (on the block, z')")
         m.output("M_cb_cl", M_cl, "N*m", "Eq. 33 (on the block, z')")
         m.output("P_loss", -(M_visc + M_cl) * w, "W", "power of the block's losses")
+        m.output("M_cb_sync", tau_drive + M_visc + M_cl, "N*m",
+                 "synchronising part of the drive torque, -sum (OB_i x F_pi_cb,i)_z'")
+        m.output("P_contact", M_pi[2] * w, "W",
+                 "power of the pistons' contact forces on the block (returned by the drive)")
         m.output("balance_static", _safe_div(-F_pull[2], F_push[2]), "1",
                  "|F_cb_pull| / F_cb_push")
         z_known = ca.vertcat(F_push[2], F_pull[2], F_tilt[2], F_ca[2], F_g[2], F_pi[2], F_sp)

@@ -16,6 +16,13 @@ dV/dt = A_pi R_A [sin(phi_i) sin(beta) w + (1 - cos phi_i) cos(beta) dbeta/dt].
 (The seed writes Eq. 12 with -R_a (1 - cos) sin(beta) for its negative beta of Fig. 2; here
 beta > 0 is the magnitude of the bent-axis angle, which gives the same volumes.)
 
+``kinematics: stroke`` (the full hydro-mechanical unit): x_i comes from the signal input
+``stroke_in`` instead, the strokes of ``bentaxis.PistonSet`` along the bore axes, so the
+chambers and the piston bodies share one kinematics and the fluid's work
+sum (p_i - p_case) dV_i/dt is exactly the power of the head forces (tests/test_full_unit.py).
+(With ``state: mass`` the initial masses still use Eq. 12's volume at the start angle: only
+the initial pressure differs from p0, by B dV/V.)
+
 Pressure build-up (Eq. 1 with the density law Eq. 2), mass-conserving form per chamber:
 
     d(rho(p_i) V_i)/dt = m_A,i + m_B,i + m_case,i        (mass flows INTO the chamber)
@@ -85,6 +92,7 @@ import casadi as ca
 from hydrospice.components import Component, Param, Var
 from hydrospice.library.laws import bent_axis_stroke, piston_angles
 from hydrospice.ports import Hydraulic, Rotary, SignalIn, SignalOut
+from hydrospice.ports.errors import ParameterError
 
 
 class _Chambers(Component):
@@ -99,6 +107,9 @@ class _Chambers(Component):
                       doc="piston angles phi_i (0 at inner dead centre)")
     stroke = SignalOut("m", width="n_p", optional=True,
                        doc="piston strokes x_i from inner dead centre")
+    stroke_in = SignalIn("m", width="n_p", default=0.0,
+                         doc="strokes from a mechanical piston model (kinematics: stroke; "
+                         "PistonSet.stroke); must be connected in that mode")
     D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
     R_A = Param("m", 0.0328, "pitch radius of the piston ball joints", min=1e-6)
     V_dead = Param("m^3", 5e-6, "chamber volume at inner dead centre", min=1e-12)
@@ -107,6 +118,10 @@ class _Chambers(Component):
     kinematic_torque = Param("1", True, "put -M_kin on the shaft (fluid-only model); false "
                              "when a mechanical piston model carries the pressure forces",
                              structural=True)
+    kinematics = Param("1", "eq12", "chamber volumes from Eq. 12 (eq12) or from the strokes "
+                       "of a mechanical piston model at stroke_in (stroke: the same kinematics "
+                       "as the piston bodies, energy-consistent)", structural=True,
+                       choices=("eq12", "stroke"))
     state = Param("1", "pressure", "integrated variable: pressure (ODE, fast) or mass "
                   "(DAE, mass-exact, for cavitation)", structural=True,
                   choices=("pressure", "mass"))
@@ -116,6 +131,13 @@ class _Chambers(Component):
 
     def beta_expr(self):
         raise NotImplementedError
+
+    def validate(self):
+        if self.values["kinematics"] == "stroke" and self.values["kinematic_torque"]:
+            raise ParameterError("kinematics: stroke takes the volumes from a mechanical "
+                                 "piston model, which carries the torque: set "
+                                 "kinematic_torque: false", component=self.name,
+                                 item="kinematic_torque")
 
     def bind(self, table, fluid=None):
         super().bind(table, fluid)
@@ -140,7 +162,10 @@ class _Chambers(Component):
         beta = self.beta_expr()
         phi_i = piston_angles(self.shaft.phi, self.theta_0, n)   # (n, 1)
         A_pi = math.pi / 4 * self.D_pi ** 2
-        x = bent_axis_stroke(phi_i, self.R_A, beta)
+        if self.kinematics == "stroke":
+            x = self.stroke_in.u
+        else:
+            x = bent_axis_stroke(phi_i, self.R_A, beta)
         V = self.V_dead + A_pi * x
         p_case = self.housing.p
         m.eq(self.A.p, self.p, "pA")
@@ -172,7 +197,7 @@ class _Chambers(Component):
         m.output("P_shaft", M_kin * w, "W", "mechanical power delivered to the shaft")
         m.integral("int_M_kin", M_kin, "N*m*s", "time integral of M_kin")
         m.integral("W_shaft", M_kin * w, "J", "work delivered to the shaft")
-        if self.variable_beta:
+        if self.variable_beta and self.kinematics == "eq12":
             dV_dbeta = ca.jacobian(V, beta)
             M_beta = ca.sum1((self.p - p_case) * dV_dbeta)
             m.output("M_beta", M_beta, "N*m",

@@ -44,10 +44,16 @@ class _PerPistonGap(Component):
     def conductance(self):
         raise NotImplementedError
 
+    def drag_flow(self):
+        """Volume flow a -> b that the moving walls drag through the gap (Couette); 0."""
+        return 0
+
     def equations(self, m):
         K = self.conductance()
         mdot = self.mdot          # a variable: solved once, shared by both ports' balances
-        m.eq(mdot, laminar_mass_flow(self.fluid, self.a.p, self.b.p, K), "gap")
+        Q_c = self.drag_flow()
+        m.eq(mdot, laminar_mass_flow(self.fluid, self.a.p, self.b.p, K)
+             + self.fluid.rho((self.a.p + self.b.p) / 2) * Q_c, "gap")
         m.eq(self.a.m, mdot, "flow")
         m.eq(self.b.m, -ca.sum1(mdot), "mass")
         m.output("K", K, "m^3", "geometric factor K = G mu")
@@ -62,9 +68,19 @@ class PistonGap(_PerPistonGap, type_name="bentaxis.PistonGap"):
     piston stroke (signal ``stroke`` from ChamberSet.stroke; unconnected: x = 0). L_pc0 must
     exceed the full stroke 2 R_A sin(beta), or the floor L_min takes over (piston leaving its
     bore).
-    ``variable_length: false`` keeps l_c = L_pc0 (benchmark B1) whatever the stroke."""
+    ``variable_length: false`` keeps l_c = L_pc0 (benchmark B1) whatever the stroke.
+
+    Couette flow: a piston sliding into its bore at v (signal ``v``, PistonSet.v_sl; > 0 into
+    the bore) drags the film along, Q_c = -A_ann v from the case into the chamber, with
+    A_ann = pi ((D_pi + h_PC)^2 - D_pi^2) / 4 (= pi D h (v/2) / v to first order in h: the
+    film's mean velocity v/2 over its cross-section). It is the fluid counterpart of the
+    pressure part of the seed's Eq. 17 on the piston (the same A_ann in PistonSet): with
+    both, the piston's work on the film and the film's energy balance agree. Unconnected:
+    v = 0 (no drag flow, benchmark B1)."""
     stroke = SignalIn("m", width="n_p", default=0.0,
                       doc="piston strokes from inner dead centre (ChamberSet.stroke)")
+    v = SignalIn("m/s", width="n_p", default=0.0,
+                 doc="piston sliding velocities into the bores (PistonSet.v_sl): Couette flow")
     D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
     h_PC = Param("m", 25e-6, "radial clearance piston / bore", min=0)
     L_pc0 = Param("m", 0.025, "piston / bore contact length at inner dead centre", min=1e-9)
@@ -72,6 +88,10 @@ class PistonGap(_PerPistonGap, type_name="bentaxis.PistonGap"):
     ecc = Param("1", 0.0, "relative eccentricity of the piston in the bore", min=0, max=1)
     variable_length = Param("1", True, "contact length L_pc0 - x (true) or L_pc0 (false)",
                             structural=True)
+
+    def drag_flow(self):
+        A_ann = math.pi * ((self.D_pi + self.h_PC) ** 2 - self.D_pi ** 2) / 4
+        return -A_ann * self.v.u
 
     def conductance(self):
         if not self.variable_length:

@@ -40,7 +40,9 @@ Torque (Eq. B7), moments ON the shaft about z, the flange's torque (tau into the
 * M_pi_sh_fr = sum_i (M_A,i)_z               ball-joint friction moments (Eq. 18) about z
 * M_bodies   = drive.tau                     what the bodies on the speed node take: piston
                                              churning (Eq. 20, the seed's M_pi_fr), block
-                                             friction and churning (M_cb_fr; Eq. 32-33)
+                                             friction and churning (M_cb_fr; Eq. 32-33) and
+                                             the block's synchronising torque (the z' moment
+                                             of the piston contacts, block.M_cb_sync)
 * M_ss   = -(M_ss0 tanh(w/w_s) + c_ss w)     shaft seal: constant + speed term
 * M_rr, M_sl  = -tanh(w/w_s) sum_k M_rr,k, M_sl,k: SKF model of each tapered roller bearing
   (``laws.skf_tapered_friction_moments``: M_rr = f_roll R1 d_m^2.38 (F_r + R2 Y F_a)^0.31
@@ -209,7 +211,10 @@ class Shaft(Component, type_name="bentaxis.Shaft"):
         m.output("M_pi_sh", M_pi_sh, "N*m", "piston reaction moment about z")
         m.output("M_pi_sh_fr", M_pi_sh_fr, "N*m", "piston friction reaction moment about z")
         m.output("M_bodies", M_bodies, "N*m", "moment of the bodies on the speed node "
-                 "(piston churning + block losses)")
+                 "(piston churning, block losses and synchronising torque)")
+        for nm, M, what in (("seal", M_ss, "shaft seal"), ("rolling", M_rr, "bearing rolling"),
+                            ("sliding", M_sl, "bearing sliding"), ("drag", M_drag, "drag")):
+            m.output(f"P_loss_{nm}", -M * w, "W", f"power of the {what} friction (B7)")
         m.output("M_ss", M_ss, "N*m", "shaft seal moment")
         m.output("M_rr", M_rr, "N*m", "bearing rolling friction moment (SKF)")
         m.output("M_sl", M_sl, "N*m", "bearing sliding friction moment (SKF)")
