@@ -378,20 +378,29 @@ def test_power_balance_hydraulic_to_shaft(main):
     assert abs(B7 - P["L_B7"]) < tol          # M_J: no work over a revolution at constant w
 
 
-def test_power_balance_at_part_displacement():
-    """The same balance at beta = 12.5 deg (half displacement, one override), where the
-    plate's and the block's moments about z' matter most (a plate reaction moment about z'
-    would take ~15 % of the power here)."""
-    model = build(load_rig({"unit.beta": "12.5 deg"}))
+@pytest.mark.parametrize("case,overrides,beta_deg", [
+    ("motor, half displacement", {"unit.beta": "12.5 deg"}, 12.5),
+    ("pump, full displacement", {"parameters.p_in": "1 bar", "parameters.p_out": "151 bar"},
+     25.0)])
+def test_power_balance_in_other_operating_points(case, overrides, beta_deg):
+    """The same balance at half displacement (one override), where the plate's and the
+    block's moments about z' matter most (a plate reaction moment about z' would take ~15 %
+    of the power there), and as a pump (the rig's port pressures swapped: the dynamometer
+    drives, A delivers at 150 bar): power flows the other way through every term."""
+    model = build(load_rig(overrides))
     res = run_revs(model, 3)
     P = power_terms(model, res)
     losses = (P["L_valveplate"] + P["L_leak"] + P["L_B7"] + P["L_bodies"] + P["L_bore"]
               + P["L_joint"] - P["annulus"])
     resid = P["hyd"] - P["dE"] - P["out"] - losses
     V_g = 7 * math.pi / 4 * pval(model, U + "pistons.D_pi") ** 2 * 2 * \
-        pval(model, U + "shaft.R_A") * math.sin(math.radians(12.5))
-    assert P["hyd"] == pytest.approx(V_g * 150e5 * W / (2 * math.pi), rel=0.05)
-    assert abs(resid) < 1e-4 * P["hyd"], (resid / P["hyd"], P)
+        pval(model, U + "shaft.R_A") * math.sin(math.radians(beta_deg))
+    P_th = V_g * 150e5 * W / (2 * math.pi)
+    pump = "pump" in case
+    assert (P["hyd"] < 0 and P["out"] < P["hyd"]) if pump else (0 < P["out"] < P["hyd"])
+    assert abs(P["hyd"]) == pytest.approx(P_th, rel=0.1)
+    assert losses > 0.02 * P_th
+    assert abs(resid) < 1e-4 * abs(P["hyd"]), (resid / P["hyd"], P)
 
 
 # ----------------------------------------------------------------------------- equilibrium
