@@ -236,7 +236,8 @@ class Component:
                 view.vars[pv.name] = table.new_var(f"{self.name}.{k}.{pv.name}", self.name, unit,
                                                    width, pv.size, start=start, fixed=False,
                                                    kind="port", limits=pv.limits,
-                                                   nominal=1e6 if pv.unit == "Pa" else 1.0)
+                                                   nominal=1e6 if pv.unit == "Pa" else 1.0,
+                                                   user_start=f"{k}.{pv.name}" in self.starts)
             self.port_views[k] = view
             object.__setattr__(self, k, view)
         for k, v in self.variables().items():
@@ -245,7 +246,8 @@ class Component:
             object.__setattr__(self, k, table.new_var(
                 f"{self.name}.{k}", self.name, v.unit, width, v.size, start=start, fixed=v.fixed,
                 nominal=v.nominal, priority=v.priority, doc=v.doc,
-                limits=v.limits or (((-1e7, 1e10)) if v.unit == "Pa" else None)))
+                limits=v.limits or (((-1e7, 1e10)) if v.unit == "Pa" else None),
+                user_start=k in self.starts))
 
     def _start_for(self, key, default):
         s = self.starts.get(key, default)

@@ -32,6 +32,7 @@ class ScalarVar:
     doc: str = ""
     kind: str = "var"            # 'var' | 'port' | 'der'
     limits: tuple | None = None  # plausible range, checked on results
+    user_start: bool = False     # the start came from the netlist (start:), not a default
 
 
 @dataclass
@@ -70,7 +71,7 @@ class SymbolTable:
 
     def new_var(self, name: str, component: str, unit: str, width: int = 1, size: int = 1,
                 start=0.0, fixed=False, nominal=1.0, priority=0, doc="", kind="var",
-                limits=None) -> ca.SX:
+                limits=None, user_start=False) -> ca.SX:
         """Create a (width x size) block of scalar variables; returns the SX matrix."""
         names = self.element_names(name, width, size)
         starts = _broadcast(start, width, size)
@@ -84,7 +85,7 @@ class SymbolTable:
                 self.index[nm] = len(self.vars)
                 self.vars.append(ScalarVar(s, nm, component, unit, starts[i][j], fixed,
                                            nominal, priority, doc=doc, kind=kind,
-                                           limits=limits))
+                                           limits=limits, user_start=user_start))
                 cells.append(s)
             rows.append(ca.horzcat(*cells))
         return ca.vertcat(*rows)

@@ -199,6 +199,43 @@ def apply_aliases(table, alias, exprs):
     return [E[i] for i in range(E.numel())]
 
 
+def carry_start_values(table, alias) -> list[str]:
+    """Move the netlist's start values (``start:``) from aliased variables to the variable that
+    represents their class, so that a start given on any member holds (as in Modelica, an
+    explicit start on a connected variable is not lost to the connection). v = c r + k gives
+    r the start (s_v - k) / c, fixed if v's was. A netlist start beats a component's default
+    start; two netlist starts on one class must agree (else a StructureError naming both).
+    Returns report lines."""
+    lines = []
+    owner = {r: r for r in {a[1] for a in alias.values()} if r is not None
+             and table.vars[r].user_start}     # root -> the variable its start came from
+    for v in sorted(alias):
+        c, r, k = alias[v]
+        sv = table.vars[v]
+        if not sv.user_start or r is None:
+            continue
+        rv = table.vars[r]
+        val = (sv.start - k) / c
+        if r in owner:
+            try:
+                a, b = float(val), float(rv.start)
+                clash = abs(a - b) > 1e-12 * max(abs(a), abs(b), 1.0)
+            except (TypeError, RuntimeError):  # parameter expressions: not compared
+                clash = False
+            if clash:
+                src = table.vars[owner[r]]
+                raise StructureError(
+                    f"conflicting start values on one connected variable: {sv.name} = "
+                    f"{float(sv.start):g} and {src.name} = {float(src.start):g} ({rv.unit}); "
+                    "give one of them", component=sv.component)
+        else:
+            rv.start, rv.user_start = val, True
+            owner[r] = v
+            lines.append(f"start of {sv.name} carried to {rv.name}")
+        rv.fixed = rv.fixed or sv.fixed
+    return lines
+
+
 # ----------------------------------------------------------------------------- DM
 def dulmage_mendelsohn(n_eq, var_list, inc, match_ev):
     """Coarse DM split from a maximum matching. Returns (over_eqs, over_vars, under_eqs,
@@ -348,6 +385,7 @@ def _prefer_free_in(table, inc, var_list, match, comps_short):
 def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
     report = []
     alias, kept = eliminate_aliases(table, exprs, names, kinds)
+    report.extend(carry_start_values(table, alias))
     n_alias = len(exprs) - len(kept)
     eqs = apply_aliases(table, alias, [exprs[i] for i in kept])
     names = [names[i] for i in kept]

@@ -190,15 +190,24 @@ def _relay_circuit():
     return c
 
 
-def test_conflicting_fixed_starts_are_reported():
+@pytest.mark.parametrize("how", ["start", "parameter"])
+def test_conflicting_fixed_starts_are_reported(how):
+    """Two volumes on one node with different initial pressures: netlist starts clash when
+    the alias elimination merges them (build), component defaults (p0) at initialisation."""
     c = Circuit("j")
     c.add("src", "hydraulic.PressureSource", p="100 bar")
     c.add("orf", "hydraulic.Orifice", A="1 mm^2")
-    c.add("v1", "hydraulic.Volume", V="0.3 L", start={"p": "1 bar"})
-    c.add("v2", "hydraulic.Volume", V="0.7 L", start={"p": "50 bar"})
+    if how == "start":
+        c.add("v1", "hydraulic.Volume", V="0.3 L", start={"p": "1 bar"})
+        c.add("v2", "hydraulic.Volume", V="0.7 L", start={"p": "50 bar"})
+        pattern = r"conflicting start values .*v.\.p = .* and v.\.p = "
+    else:
+        c.add("v1", "hydraulic.Volume", V="0.3 L", p0="1 bar")
+        c.add("v2", "hydraulic.Volume", V="0.7 L", p0="50 bar")
+        pattern = r"inconsistent initial values \(v.\.p is fixed"
     c.connect("src.a", "orf.a")
     c.connect("orf.b", "v1.a", "v2.a")
-    with pytest.raises(HydrospiceError, match=r"inconsistent initial values \(v.\.p is fixed"):
+    with pytest.raises(HydrospiceError, match=pattern):
         simulate(c, t_end=0.01, n_out=3)
 
 

@@ -318,3 +318,37 @@ def test_alias_count_in_report_of_a_square_system():
     assert names_of(st, st.states) == ["vol.p"]
     assert sorted(st.eq_names) == ["src.flow", "vol.mass"]
     assert not st.dummies and all(k == 0 for k in st.eq_order)
+
+
+# ----------------------------------------------------------------------------- start values
+def _filling(starts):
+    """A 1 L volume filled from 100 bar through an orifice; ``starts`` maps component ->
+    start values."""
+    c = Circuit("filling")
+    c.add("src", "hydraulic.PressureSource", p="100 bar")
+    c.add("o", "hydraulic.Orifice", A="1 mm^2", start=starts.get("o"))
+    c.add("v", "hydraulic.Volume", V="1 L", start=starts.get("v"))
+    c.connect("src.a", "o.a")
+    c.connect("o.b", "v.a")
+    return c
+
+
+@pytest.mark.parametrize("where", [("v", "a.p"), ("o", "b.p")])
+def test_start_on_a_connected_variable_is_kept(where):
+    """A netlist start on any member of a connection set sets the state it is the same
+    variable as: the volume's pressure starts at 50 bar whether the start is given on its
+    port or on the orifice's port (alias elimination moves it to the representative), and
+    the filling then follows the orifice law (the pressure rises, never above the source)."""
+    comp, key = where
+    model = build(_filling({comp: {key: "50 bar"}}))
+    res = simulate(model, t_end=5e-3, n_out=6)
+    assert res["v.p"][0] == pytest.approx(50e5, rel=1e-12)
+    assert np.all(np.diff(res["v.p"]) > 0) and res["v.p"][-1] < 100e5
+    assert any("start of" in line for line in model.structure.report)
+
+
+def test_conflicting_starts_on_one_connected_variable_are_an_error():
+    with pytest.raises(StructureError) as err:
+        build(_filling({"o": {"b.p": "40 bar"}, "v": {"a.p": "50 bar"}}))
+    msg = str(err.value)
+    assert "conflicting start values" in msg and "v.a.p" in msg and "o.b.p" in msg
