@@ -593,6 +593,22 @@ def test_table5_without_the_plane_assumption_is_under_determined_by_two():
         assert name in msg
 
 
+def test_component_order_does_not_matter(tmp_path):
+    """The unit with its components listed in reverse order builds to the same system (the
+    alias elimination substitutes every derivative order, so which member of the beta alias
+    class is its representative does not matter), also with the dynamic plate."""
+    unit = yaml.safe_load((NETLISTS / "sh7v55_unit.yaml").read_text())
+    unit["components"] = dict(reversed(list(unit["components"].items())))
+    (tmp_path / "reversed_unit.yaml").write_text(yaml.safe_dump(unit, sort_keys=False))
+    for overrides in (None, {"unit.plate_mode": "dynamic"}):
+        ref = build(load_rig(overrides))
+        text = RIG.read_text().replace(UNIT_LINE, f"netlist: {tmp_path / 'reversed_unit.yaml'}")
+        model = build(load_netlist_text(text, file=str(RIG), overrides=overrides))
+        names = lambda m, idx: sorted(m.flat.table.vars[v].name for v in idx)  # noqa: E731
+        assert len(model.x) == len(ref.x) and len(model.z) == len(ref.z)
+        assert names(model, model.x) == names(ref, ref.x)
+
+
 def test_cli_default_run_is_the_motor_rig(tmp_path):
     """`hydrospice run` without a netlist (the README's main command) runs default.yaml, the
     motor rig, through the CLI's segmented run; shortened here to 2 ms."""
