@@ -410,7 +410,7 @@ CHECKED: dict = {}          # balance -> relative residual (for a report: pytest
 def test_every_body_in_equilibrium_at_every_output_time(main):
     """Pistons (Table 2, Eq. 23-24), block (Table 5, A1-A2), shaft (Table 6, B3-B4),
     variable plate (Table 7) and servo piston, re-summed from the output terms and port
-    variables at every output time of the last two revolutions: residual < 1e-8 of the
+    variables at every output time of the last two revolutions: residual < 1e-9 of the
     largest term of each balance."""
     model, res = main
     w = Window(res, 1)
@@ -421,7 +421,7 @@ def test_every_body_in_equilibrium_at_every_output_time(main):
         big = max(np.abs(t[..., axes]).max() for t in terms)
         r = np.abs(sum(terms)[..., axes]).max()
         CHECKED[what] = r / big
-        assert r < 1e-8 * big, (what, r, big)
+        assert r < 1e-9 * big, (what, r, big)
         return big
 
     # pistons: Eq. 23 (x', y', z') and Eq. 24 about B_i (x', y')
