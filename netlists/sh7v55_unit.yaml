@@ -10,6 +10,7 @@
 #   A, B    main ports (hydraulic). Motor with B high turns in +phi (the seed's Fig. 14).
 #   case    drain (hydraulic): leakages out of the case.
 #   shaft   output flange (rotary) of the shaft.
+#   beta    the bent-axis angle (signal output, rad): position feedback for a control.
 #   X1, X2  displacement-control ports (hydraulic): the two servo-piston chambers. Inside,
 #           each is bled to the case through an orifice, so a parent may leave them
 #           unconnected (then the servo is unpressurised and the ideal positioner of the
@@ -166,6 +167,8 @@ parameters:
   plate_mode: steady      # steady (beta = beta0, servo force unknown) | dynamic (beta a state)
   z_C: 120 mm             # design: guide-pin ball centre on z' (5 mm behind the rear face)
   r_OK: 115 mm            # = L_vp + t_vp: the cover's track under the plate's rear face
+  x_servo_min: 0 mm       # design: minimum-displacement stop of the servo (0: beta = 0); a
+                          #   V_g,min stop is x = z_C sin(beta_min)
   x_servo_max: 52.6 mm    # design: servo stroke 0 .. z_C sin(26 deg) (beta 0 .. 26 deg; the
                           #   maximum-displacement stop just beyond beta = 25 deg)
   f_a: 0.1                # lit: plate / cover mixed friction (Eq. 35)
@@ -292,7 +295,7 @@ components:
     m_vp: $m_vp
     z_G: $z_G_vp
     z_C: $z_C
-    x_servo_min: 0 mm       # servo coordinate of beta = 0 (x = z_C sin beta, x_off = 0)
+    x_servo_min: $x_servo_min   # servo coordinate x = z_C sin beta (x_off = 0)
     x_servo_max: $x_servo_max
     r_OK: $r_OK
     f_a: $f_a
@@ -300,7 +303,7 @@ components:
     type: bentaxis.ServoPiston
     A_1: $A_servo_1
     A_2: $A_servo_2
-    x_min: 0 mm             # the servo's stroke = the plate's servo range
+    x_min: $x_servo_min     # the servo's stroke = the plate's servo range
     x_max: $x_servo_max
     p0: $p0_servo
   bleed_1: {type: hydraulic.Orifice, A: $A_bleed}
@@ -337,3 +340,4 @@ ports:
   shaft: shaft.flange
   X1: servo.a
   X2: servo.b
+  beta: plate.beta        # the bent-axis angle (signal, rad): feedback for a displacement control

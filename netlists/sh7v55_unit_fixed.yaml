@@ -266,3 +266,4 @@ ports:
   B: meter_B.a
   case: meter_case.b
   shaft: shaft.flange
+  beta: plate.beta        # the bent-axis angle (signal, rad)

@@ -1,4 +1,5 @@
-"""Hydraulic components: volumes, orifices, gaps, sources, valves, pumps, cylinders."""
+"""Hydraulic components: volumes, orifices, gaps, sources, valves, pumps, cylinders, control
+elements (pressure sensor, variable throttle, 3-way control valve)."""
 from .orifice import Orifice  # noqa: F401
 from .sources import FlowSource, PressureSource, Tank  # noqa: F401
 from .volume import Volume  # noqa: F401
@@ -8,3 +9,5 @@ from .manifold import Manifold  # noqa: F401
 from .pipe import Pipe  # noqa: F401
 from .pump import IdealPumpMotor  # noqa: F401
 from .valves import CheckValve, ReliefValve, ReliefValveDynamic  # noqa: F401
+from .control import ControlValve3Way, PressureSensor, VariableOrifice  # noqa: F401
+from .meters import EfficiencyMeter  # noqa: F401

@@ -1,4 +1,5 @@
 """Mechanical components: rotary and translational 1D bodies, couplings, sources, grounds."""
+from .electric_motor import InductionMotor  # noqa: F401
 from .hardstop import HardStop  # noqa: F401
 from .inertia import Inertia  # noqa: F401
 from .mass import Mass  # noqa: F401
