@@ -33,6 +33,8 @@ class ScalarVar:
     kind: str = "var"            # 'var' | 'port' | 'der'
     limits: tuple | None = None  # plausible range, checked on results
     user_start: bool = False     # the start came from the netlist (start:), not a default
+    init_pin: bool = False       # an unknown whose start must hold at t0 (initial equation)
+    init_free: bool = False      # a state solved at t0 (from the init_pin equations)
 
 
 @dataclass

@@ -63,6 +63,8 @@ def initialise(model, p=None, mode="fixed", t0=0.0) -> InitResult:
     xnames = [table.vars[v].name for v in m.x]
     znames = [table.vars[v].name for v in m.z]
     t = ca.SX(t0)
+    if mode == "fixed" and _pinned(m):
+        return _initialise_pinned(m, p, xs0, zs0, t0, xnames, znames)
     if mode == "fixed":
         if not len(m.z):
             check_fixed_starts(m, p, xs0, zs0, t0)
@@ -120,6 +122,49 @@ def initialise(model, p=None, mode="fixed", t0=0.0) -> InitResult:
     z = sol[len(free):]
     return InitResult(x, z, [xnames[k] for k in cyclic], [xnames[k] for k in free] + znames,
                       method)
+
+
+def _pinned(m):
+    table = m.flat.table
+    return any(table.vars[v].init_free for v in m.x)
+
+
+def _initialise_pinned(m, p, xs0, zs0, t0, xnames, znames):
+    """Initial equations (Modelica's ``initial equation``): a component may ask that some
+    variable v keep its start value at t0 (``init_pin``: v(t0) = start, whether v ended up a
+    state, an algebraic unknown or an explicit expression) in exchange for leaving states of
+    its own free (``init_free``: solved at t0). E.g. a chamber whose mass is the state starts
+    at the pressure p0, whatever its volume at the start angle. Newton on [algebraic
+    equations; pins] in [z; free states]; the counts must match."""
+    table = m.flat.table
+    free = [k for k, v in enumerate(m.x) if table.vars[v].init_free]
+    idx = {n: i for i, n in enumerate(m.value_names)}
+    pins = [k for k, sv in enumerate(table.vars) if sv.init_pin and sv.name in idx]
+    if len(pins) != len(free):
+        raise SolverError(f"{m.flat.circuit.name}: initial equations: {len(pins)} pinned "
+                          f"values ({', '.join(table.vars[k].name for k in pins[:4])}) for "
+                          f"{len(free)} free states ({', '.join(xnames[k] for k in free[:4])})")
+    t = ca.SX(t0)
+    others = [k for k in range(len(m.x)) if k not in free]
+    xf = ca.vertcat(*[m.xs[k] for k in free])
+    xo = ca.vertcat(*[m.xs[k] for k in others]) if others else ca.SX(0, 1)
+    vals = m.values_fn(t, m.xs, m.zs, m.p)
+    starts = ca.vertcat(*[ca.SX(table.vars[k].start) for k in pins])
+    scale = ca.DM([max(abs(table.vars[k].nominal), 1e-12) for k in pins])
+    pin_res = (ca.vertcat(*[vals[idx[table.vars[k].name]] for k in pins]) - starts) / scale
+    F = ca.vertcat(ca.substitute(m.alg, m.t, t), pin_res)
+    fun = ca.Function("init_pinned", [ca.vertcat(m.zs, xf), ca.vertcat(xo, m.p)], [F])
+    guess = np.concatenate([zs0, xs0[free]])
+    sol, ok, r = _newton(fun, guess, np.concatenate([xs0[others], p]))
+    if not ok:
+        raise SolverError(f"{m.flat.circuit.name}: initial values not found (residual "
+                          f"{r:.3g}) for {', '.join((znames + [xnames[k] for k in free])[:8])}")
+    z = sol[:len(m.z)]
+    x = xs0.copy()
+    x[free] = sol[len(m.z):]
+    return InitResult(x, z, [xnames[k] for k in others],
+                      [xnames[k] for k in free] + znames,
+                      f"fixed states, {len(pins)} initial equations, Newton")
 
 
 def check_fixed_starts(model, p, xs0, zs0, t0=0.0, rtol=1e-6):

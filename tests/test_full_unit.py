@@ -593,6 +593,31 @@ def test_table5_without_the_plane_assumption_is_under_determined_by_two():
         assert name in msg
 
 
+@pytest.mark.parametrize("fluid", ["ConstantOil", "MineralOil"])
+def test_mass_states_start_at_p0_and_agree_with_pressure_states(fluid):
+    """state: mass (one override; the masses integrated, for cavitating pumps) with the
+    pistons' kinematics: the initial masses are solved at t0 (initial equations) so that
+    every chamber starts at p0 whatever its volume at the start angle, and the revolution
+    is the one of the pressure states (mean torque and port flow to 1e-5). Also with the
+    cavitating mineral oil and the dynamic plate."""
+    text = RIG.read_text()
+    if fluid == "MineralOil":
+        old = "fluid: {type: fluid.ConstantOil, rho0: 850 kg/m^3, B: 1.5e9 Pa, mu0: 0.03 Pa*s, p_ref: 0 Pa}"
+        assert text.count(old) == 1
+        text = text.replace(old, "fluid: {type: fluid.MineralOil}")
+    runs = {}
+    for state, extra in (("pressure", {}), ("mass", {"unit.plate_mode": "dynamic"})):
+        model = build(load_netlist_text(text, file=str(RIG),
+                                        overrides={"unit.state": state, **extra}))
+        res = run_revs(model, 2, rtol=1e-8, atol=1e-8)
+        assert np.allclose(res["unit.chambers.p"][:, 0], 151e5, rtol=1e-9)   # p_in = p0
+        w = Window(res, 1)
+        runs[state] = (w.mean(w("unit.shaft.M_torque")),
+                       w("unit.meter_B.mass")[-1] - w("unit.meter_B.mass")[0])
+    for a, b in zip(runs["pressure"], runs["mass"]):
+        assert a == pytest.approx(b, rel=1e-5)
+
+
 def test_component_order_does_not_matter(tmp_path):
     """The unit with its components listed in reverse order builds to the same system (the
     alias elimination substitutes every derivative order, so which member of the beta alias

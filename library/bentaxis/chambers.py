@@ -20,8 +20,8 @@ beta > 0 is the magnitude of the bent-axis angle, which gives the same volumes.)
 ``stroke_in`` instead, the strokes of ``bentaxis.PistonSet`` along the bore axes, so the
 chambers and the piston bodies share one kinematics and the fluid's work
 sum (p_i - p_case) dV_i/dt is exactly the power of the head forces (tests/test_full_unit.py).
-(With ``state: mass`` the initial masses still use Eq. 12's volume at the start angle: only
-the initial pressure differs from p0, by B dV/V.)
+(With ``state: mass`` the initial masses are then solved at t0 so that every chamber starts
+at p0 with the pistons' volume: initial equations, solver/init.py.)
 
 Pressure build-up (Eq. 1 with the density law Eq. 2), mass-conserving form per chamber:
 
@@ -156,6 +156,11 @@ class _Chambers(Component):
                     phi_k, self.R_A, beta0)
                 mv.start = fluid.rho(ca.SX(pv.start)) * V0
                 mv.fixed, pv.fixed = True, False
+                if self.kinematics == "stroke":
+                    # V(0) comes from the pistons: the masses are solved at t0 so that the
+                    # chambers start at p0 (initial equations, solver/init.py)
+                    mv.fixed, mv.init_free = False, True
+                    pv.init_pin = True
 
     def equations(self, m):
         n = self.n_p
