@@ -1215,9 +1215,13 @@ def html_page(title: str, sections: list) -> str:
     return "\n".join(parts)
 
 
-def write_compare_report(cmps, out, title="Model against measurements", notes=()) -> dict:
+def write_compare_report(cmps, out, title="Model against measurements", notes=(),
+                         series=None) -> dict:
     """Tables (CSV), error maps and residual plots (PNG + SVG), report.html and
-    report.json for one comparison or a before / after list (side by side)."""
+    report.json for one comparison or a before / after list (side by side). ``series``: a
+    ``analysis.series.SeriesComparison`` (time series over the shaft angle: overlays and
+    the error over the angle, ``series.png/svg``, ``series.csv``, and ``series`` in the
+    JSON)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cmps = cmps if isinstance(cmps, (list, tuple)) else [cmps]
@@ -1243,10 +1247,25 @@ def write_compare_report(cmps, out, title="Model against measurements", notes=()
         sections.append((f"{c.label}: points beyond {c.threshold * 100:g} %",
                          b if len(b) else "<p>none</p>"))
         sections.append((f"{c.label}: every point", c.table()))
+    doc = {"comparisons": [c.to_json() for c in cmps]}
+    if series is not None:
+        from hydrospice.analysis.series import plot_series
+        figs = plot_series(series, out)
+        files["series"] = figs
+        st = series.table()
+        f = out / "series.csv"
+        st.to_csv(f, index=False, float_format="%.6g")
+        files["series_table"] = f
+        sections.append(("Time series over the shaft angle: model against measurement "
+                         "(error = model - measured)", [st] + (figs[:1] if figs else [])))
+        if series.rejected:
+            sections.append(("Time series: excluded", "<ul>" + "".join(
+                f"<li>{m}</li>" for m in series.rejected) + "</ul>"))
+        doc["series"] = series.to_json()
     html = out / "report.html"
     html.write_text(html_page(title, sections))
     js = out / "report.json"
-    js.write_text(json.dumps({"comparisons": [c.to_json() for c in cmps]}, indent=1))
+    js.write_text(json.dumps(doc, indent=1))
     files["html"], files["json"] = html, js
     return files
 

@@ -59,13 +59,34 @@ a valve plate that is not n_p-symmetric, the shaft and bearings of the hydro-mec
 model); the transient dies in physical time, so one revolution costs little more than a
 pitch (measured on B1: 3 revolutions from a cold start). ``period: pitch`` (60/(n n_p)) is
 there for strictly n_p-symmetric models. Convergence: every averaged output's cycle mean
-changes by less than ``tol`` (default 1e-5, relative) between two successive periods. The
-integrator's tolerances default to rtol = atol = 1e-8: the cycle means carry integration
-noise of about 1e-5 at the solver's usual 1e-6, which would make a 1e-5 test a coin toss
-(measured on B1: ~1e-6 at 1e-8). A point that does not converge in ``max_periods``, or whose
-integration fails, is recorded with ``converged = False``, its periods and the error: it is
-flagged in the table, masked (NaN) in the dataset and the plots, never silently kept, and it
-never warm-starts a neighbour.
+changes by less than ``tol`` (default 1e-5) between two successive periods, relative to
+max(|mean|, ``floor`` x the point's theoretical value of the output's kind): rho Q_th for a
+mass flow, Q_th, M_th, dp Q_th for a power, dp for a pressure (``Rig.scales``; ``floor``
+default 0.01). Without that floor a mean through zero never converges: the SH7V55-like
+motor's torque at 25 % displacement, 25 bar and 2000 rpm is -0.4 N m (friction eats M_th =
+6 N m), and relative to it the integration noise alone is above 1e-5.
+
+Means (``means: quadrature``, the default): the averaged outputs that are not quadratures
+of the model (the dynamometer torque, a port pressure) are integrated by the solver along
+with the states, and every quadrature is under the solver's error control
+(``quad_err_con: true``): the trapezoidal mean on the output grid used IDAS' interpolated
+algebraic values (outside its error test), which left 1e-4 relative noise on the full
+unit's torque at part load and up to 28 periods per point; with the integrated means 3.
+``means: grid`` is the trapezoidal rule. ``settle`` (a fraction of a period, default 0):
+integrated before the counted periods and discarded (``PeriodicRunner.run``): after a warm
+start the port volumes' transient dies in it, so two periods converge instead of three (the
+SH7V55-like spec: 0.15, about a pitch; the means agree with the 3-period answer to 1e-7 and
+the traces are rotated onto the same phase). The integrator's tolerances default to rtol = atol
+= 1e-8: the cycle means carry integration noise of about 1e-5 at the solver's usual 1e-6,
+which would make a 1e-5 test a coin toss (measured on B1: ~1e-6 at 1e-8; on the full unit,
+rtol 1e-7 shifts the means by up to 7e-6 relative and the near-zero torque point needs 31
+periods). ``jit: true`` C-compiles the integrator once per model structure and settings on
+the machine (``solver.integrate.make_integrator``'s on-disk cache): the SH7V55-like rig's
+spec uses it. A point that does not converge in ``max_periods``, or whose integration
+fails, is recorded with ``converged = False``, its periods and the error: it is flagged in
+the table, masked (NaN) in the dataset and the plots, never silently kept, and it never
+warm-starts a neighbour. Each record also carries the point's wall and CPU seconds
+(``wall``, ``cpu``: the latter is the honest figure on a shared machine) and solver steps.
 
 Work plan. The grid's points are cut into chains along the speed axis (all speeds of one
 pressure and displacement, increasing); the first point of a chain starts from the model's
@@ -84,8 +105,12 @@ The checkpoint is locked while a map writes it (a second map on it is refused).
 
 Executors (one code path, ``concurrent.futures.Executor.submit``). ``workers=1``: in this
 process (:class:`InlineExecutor`). ``workers=N`` (default: all cores, at most one per chain):
-a ``ProcessPoolExecutor`` (spawned processes) whose initializer builds and compiles the
-model once per worker. ``scheduler=ADDR``: a ``dask.distributed.Client`` (its
+a ``ProcessPoolExecutor`` (spawned processes) whose initializer builds the model once per
+worker and loads its integrator from the on-disk cache (or compiles it once); a worker ends
+by itself when the map process is killed outright (it watches its parent). (Not pickled
+from the parent: CasADi's unpickled output function gives another expression graph for the
+integrated means, so another compiled integrator, and pool and inline runs would no longer
+be bit-identical.) ``scheduler=ADDR``: a ``dask.distributed.Client`` (its
 ``get_executor()``); the model is built once on every worker (``client.run``) - the netlist
 path must be readable there, and use one thread per worker process (SUNDIALS' messages are
 captured through file descriptor 2, which threads would share). Any executor can be passed
@@ -130,7 +155,8 @@ ROLE_OUTPUTS = ("Q_high", "Q_low", "Q_drain", "torque", "p_high_port", "p_low_po
 AXES = ("speed", "p_high", "p_low", "dp", "displacement")
 PERIODIC_DEFAULTS = {"period": "revolution", "tol": 1e-5, "n_per_period": 360,
                      "max_periods": 60, "min_periods": 2, "rtol": 1e-8, "atol": 1e-8,
-                     "jit": None, "max_num_steps": 200000}
+                     "jit": None, "max_num_steps": 200000, "means": "quadrature",
+                     "floor": 0.01, "quad_err_con": True, "settle": 0.0}
 #: name parts of quadratures that are loss terms (losses: auto)
 LOSS_QUAD = re.compile(r"(gap|leak|loss|fric|drag|churn|visc|dissip)", re.I)
 #: name parts of declared outputs that are loss terms (losses: auto)
@@ -487,9 +513,11 @@ class Rig:
             self.periodic[k] = v
         if self.periodic["period"] not in ("revolution", "pitch"):
             raise self.err("periodic.period: revolution or pitch", "periodic")
+        if self.periodic["means"] not in ("quadrature", "grid"):
+            raise self.err("periodic.means: quadrature or grid", "periodic")
         if self.periodic["jit"] is None:
             self.periodic["jit"] = bool(m.flat.circuit.simulation.get("jit", False))
-        for k in ("tol", "rtol", "atol"):
+        for k in ("tol", "rtol", "atol", "floor", "settle"):
             self.periodic[k] = float(self.periodic[k])
         for k in ("n_per_period", "max_periods", "min_periods", "max_num_steps"):
             self.periodic[k] = int(self.periodic[k])
@@ -760,11 +788,42 @@ class Rig:
         if self._runner is None:
             from hydrospice.analysis.periodic import PeriodicRunner
             pp = self.periodic
+            quad = [n for n in self.averaged if n not in self.model.quad_names] \
+                if pp["means"] == "quadrature" else []
             self._runner = PeriodicRunner(
                 self.model, n_per_period=pp["n_per_period"],
                 settings={"rtol": pp["rtol"], "atol": pp["atol"], "jit": pp["jit"],
-                          "max_num_steps": pp["max_num_steps"]})
+                          "max_num_steps": pp["max_num_steps"],
+                          "quad_err_con": bool(pp["quad_err_con"])}, quad_outputs=quad)
         return self._runner
+
+    def scales(self, point: Point, p=None) -> dict:
+        """Absolute floors of the convergence test per averaged output: ``floor`` (default
+        0.01) times the point's theoretical flow (mass flows: times rho), torque, power
+        (dp Q_th) or pressure difference, by the output's unit; 0 for anything else. A mean
+        near zero (the torque of a motor at part displacement and low pressure, where
+        friction eats the theoretical torque) then converges to tol * floor of the
+        theoretical value instead of chasing the integration noise relative to ~0."""
+        from hydrospice.library.bentaxis import efficiency as eff
+        m = self.model
+        p = self.params(point) if p is None else p
+        f = self.periodic["floor"]
+        if not f:
+            return {}
+        ax = self.axes(point)
+        V_g = self.V_g(p, point)
+        Q_th = abs(float(eff.theoretical_flow(V_g, ax["speed"])))
+        M_th = abs(float(eff.theoretical_torque(V_g, ax["dp"])))
+        rho = float(p[m.param_index(self.rho_name)]) if self.rho_name in self.names else 1.0
+        by_unit = {"kg/s": rho * Q_th, "m^3/s": Q_th, "N*m": M_th, "W": ax["dp"] * Q_th,
+                   "Pa": ax["dp"]}
+        units = {}
+        for name, _, _, u in list(self.outputs.values()) + list(self.ripple.values()):
+            units[name] = u
+        for L in self.losses.values():
+            for name, _, u in L:
+                units[name] = u
+        return {n: f * by_unit.get(units.get(n), 0.0) for n in self.averaged}
 
     def run_periodic(self, point: Point, xs0=None, zs0=None):
         """(PeriodicResult, p) of one point: PeriodicRunner.run with the spec's settings."""
@@ -772,7 +831,9 @@ class Rig:
         p = self.params(point)
         r = self.runner().run(self.period(point), self.averaged, p=p, xs0=xs0, zs0=zs0,
                               tol=pp["tol"], max_periods=pp["max_periods"],
-                              min_periods=pp["min_periods"])
+                              min_periods=pp["min_periods"], scales=self.scales(point, p),
+                              traces=[v[0] for v in self.ripple.values()],
+                              settle=pp["settle"])
         return r, p
 
     # ------------------------------------------------------------------ results
@@ -851,6 +912,7 @@ class Rig:
         """One operating point from ``start`` ({xs, zs} or None: the model's start values):
         a checkpoint record."""
         t0 = _time.perf_counter()
+        c0 = _time.process_time()
         began = _time.time()
         xs0 = np.asarray(start["xs"], float) if start else None
         zs0 = np.asarray(start["zs"], float) if start and start.get("zs") is not None else None
@@ -863,7 +925,8 @@ class Rig:
                        values=values, traces=traces,
                        raw={k: float(v) for k, v in res.averages.items()},
                        xs_end=[float(v) for v in res.xs_end],
-                       zs_end=[float(v) for v in res.zs_end])
+                       zs_end=[float(v) for v in res.zs_end], steps=int(res.steps),
+                       settle=float(res.settle))
             if not all(np.isfinite(v) for v in values.values()):
                 rec["converged"] = False
                 rec["error"] = "non-finite results"
@@ -871,6 +934,7 @@ class Rig:
             rec.update(converged=False, periods=0, error=str(e), values={}, traces={}, raw={},
                        xs_end=None, zs_end=None)
         rec["wall"] = _time.perf_counter() - t0
+        rec["cpu"] = _time.process_time() - c0      # this process's CPU seconds (load-proof)
         rec["began"] = began                  # epoch seconds (a timeline of the workers)
         return rec
 
@@ -903,13 +967,35 @@ def _release(payload: dict, rig: Rig):
         _RIGS.setdefault(_payload_key(payload), []).append(rig)
 
 
+_WATCHING = []
+
+
+def _watch_parent(period=1.0):
+    """A worker whose map process was killed outright (SIGKILL, no clean-up) ends itself
+    instead of waiting for tasks forever: a daemon thread checks the parent process."""
+    if _WATCHING:
+        return
+    ppid = os.getppid()
+
+    def watch():
+        while True:
+            _time.sleep(period)
+            if os.getppid() != ppid:
+                os._exit(3)
+    t = threading.Thread(target=watch, daemon=True, name="hydrospice-parent-watch")
+    t.start()
+    _WATCHING.append(t)
+
+
 def _init_worker(payload: dict):
-    """Worker initializer: build the model once; Ctrl-C is the parent's."""
+    """Worker initializer: build the model once; Ctrl-C is the parent's; the worker ends
+    when its parent is gone."""
     import signal
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     except (ValueError, OSError):        # not the main thread (dask)
         pass
+    _watch_parent()
     _release(payload, _checkout(payload))
 
 

@@ -13,7 +13,9 @@ Prints ONE JSON object:
   structural analysis with index reduction and BLT, CasADi assembly with symbolic
   causalisation); build_s = parse_s + the three;
 * compile_s: constructing the SUNDIALS integrator (IDAS: the model has algebraic loops)
-  for a one-revolution output grid - CasADi code generation, and gcc with --jit;
+  for a one-revolution output grid - CasADi code generation, and gcc with --jit (unless the
+  on-disk cache of compiled integrators has it: ``cache`` says "compiled" or "loaded";
+  ``--cold`` empties the cache for the run, solver.integrate.make_integrator);
 * warmup_s, warmup_revs: integrating from t = 0 to periodic state;
 * one_rev_s: ONE revolution from the periodic state with K output points (default 361,
   every degree), the integrator call alone (SUNDIALS, with the algebraic polish at the
@@ -54,7 +56,12 @@ def main(argv=None) -> int:
     ap.add_argument("--rtol", type=float, default=None)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="netlist override, e.g. unit.arrangement=X")
+    ap.add_argument("--cold", action="store_true", help="an empty integrator cache (compile)")
     args = ap.parse_args(argv)
+    if args.cold:
+        import os
+        import tempfile
+        os.environ["HYDROSPICE_CACHE"] = tempfile.mkdtemp(prefix="hydrospice-cold-cache-")
 
     tic = time.perf_counter()
     import hydrospice.library  # noqa: F401
@@ -90,9 +97,11 @@ def main(argv=None) -> int:
 
     # one revolution: compile once, then run from the periodic state
     grid1 = np.linspace(t0, t0 + T, args.n_rev)
+    from hydrospice.solver.integrate import CACHE_LOG
     tic = time.perf_counter()
     one = Integrator(model, grid1, s)
     compile_s = time.perf_counter() - tic
+    cache = CACHE_LOG[-1] if CACHE_LOG else "plain"
     best, best_total, best_cpu, stats, V = np.inf, np.inf, np.inf, {}, None
     for _ in range(3):
         tic, cpu = time.perf_counter(), time.process_time()
@@ -122,6 +131,7 @@ def main(argv=None) -> int:
         "build_s": round(parse_s + bt["total_s"], 3),
         "compile_s": round(compile_s, 3),
         "jit": bool(s.get("jit")),
+        "cache": cache,
         "warmup_revs": args.warmup,
         "warmup_s": round(warmup_s, 3),
         "one_rev_s": round(best, 4),

@@ -90,16 +90,27 @@ def cmd_compare(args):
     noise = _noise(args.noise)
     th = float(args.threshold) / 100
 
+    series = None
+    if getattr(args, "series", None):
+        from hydrospice.analysis.series import read_series
+        series = read_series(args.series, meas)
+        for m in series.rejected:
+            print(f"excluded: {m}")
+    rigs = []
+
     def one(netlist, overlays, sets, fit, label):
         rig = RigModel(netlist, overlays=overlays or [], overrides=_kv(sets, "--set"),
                        rig=_kv(args.rig, "--rig"), n_per_period=args.n_per_period,
                        settings=_settings(args))
+        rigs.append(rig)
         if fit:
             fr = recalibrate(rig, meas, fit, noise=noise)
             c = comparison_of(fr, label)
             c.threshold = th
             fitted = ", ".join(f"{fp.label} = {fp.display(fr.values[fp.label])}"
                                for fp in fr.problem.free)
+            if series is not None:         # the periodic states at the fitted values
+                rig.evaluate(fr.problem.points, fr.params)
             return c, fitted
         pts = rig.correct_pressures(meas.data)
         return compare(rig, meas, threshold=th, label=label, points=pts), ""
@@ -117,7 +128,11 @@ def cmd_compare(args):
     if f1:
         notes.append(f"{label}: re-calibrated {f1}")
     out = Path(args.out or Path("out") / f"compare_{Path(args.netlist).stem}")
-    files = write_compare_report(cmps, out, notes=notes)
+    sc = None
+    if series is not None:
+        from hydrospice.analysis.series import compare_series
+        sc = compare_series(rigs[-1], meas, series, label=label)
+    files = write_compare_report(cmps, out, notes=notes, series=sc)
     print(f"{len(meas)} points of {meas.source}")
     for n in notes:
         print(n)
@@ -127,7 +142,15 @@ def cmd_compare(args):
         print(f"{c.label}: {len(b)} of {len(c.points)} points beyond {th * 100:g} %")
         if len(b) and not args.quiet:
             print(b.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
-    print(f"wrote {files['html']} (and report.json, error tables, maps, residual plots)")
+    if sc is not None:
+        t = sc.table()
+        if len(t):
+            print("time series over the shaft angle (error = model - measured):")
+            print(t[["point", "channel", "unit", "samples", "rms_error", "max_abs_error",
+                     "mean_offset", "ripple_measured", "ripple_model", "lag [deg]"]]
+                  .to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    print(f"wrote {files['html']} (and report.json, error tables, maps, residual plots"
+          + (", series overlays" if sc is not None else "") + ")")
     return 0
 
 
@@ -174,6 +197,10 @@ def register(sub):
     c.add_argument("--before-params", action="append", metavar="OVERLAY.yaml")
     c.add_argument("--before-fit", action="append", metavar="PARAM[=LO:HI]")
     c.add_argument("--before-label", default="before")
+    c.add_argument("--series", metavar="SERIES.csv",
+                   help="time series over the shaft angle (torque, pressure ripple) of some "
+                        "measured points: overlays and the error over the angle "
+                        "(docs/measurements.md)")
     c.set_defaults(fn=cmd_compare)
     d = sub.add_parser("diagnose", help="which physical effect does the model miss?")
     _common(d)

@@ -27,4 +27,12 @@ map:
     speed: [250, 500, 750, 1000, 1500, 2000]
     dp: [25, 50, 100, 150, 200, 225]
     displacement: [0.25, 0.5, 0.75, 1.0]
-  periodic: {period: revolution, tol: 1.0e-5, n_per_period: 360, rtol: 1.0e-8, atol: 1.0e-8}
+  # jit: C-compiled integrator, kept in the on-disk cache (solver.integrate.make_integrator):
+  # ~4 s of gcc once per machine and model structure, then 0.03 s to load per worker.
+  # rtol 1e-8: at 1e-7 the near-zero torque of 25 % / 25 bar / 2000 rpm needs 31 periods.
+  # settle 0.15 (about one pitch, 54 of the 360 output steps) before the counted periods:
+  # the hoses' transient after a warm start dies in it, so 2 periods converge instead of 3
+  # (the means agree with the 3-period answer to 1e-7, the traces are rotated onto the same
+  # phase: analysis.periodic.PeriodicRunner.run).
+  periodic: {period: revolution, tol: 1.0e-5, n_per_period: 360, rtol: 1.0e-8, atol: 1.0e-8,
+             jit: true, settle: 0.15}

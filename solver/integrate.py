@@ -34,6 +34,13 @@ def _opts(settings, grid, dae=False):
         # still runs, from the consistent z of our own Newton solve.
         o["calc_ic"] = True
         o["suppress_algebraic"] = True
+        # IDACalcIC's first trial step is 0.001 of the distance to its "first requested
+        # time", which CasADi takes as this fraction of the whole interval (default: all of
+        # it). Over a long run (the full bent-axis units in circuits, issue #9: ~0.1 us
+        # chamber time constants) that trial step is far too long and the line search fails
+        # (IDA_LINESEARCH_FAIL at t0) even from a consistent z; 1e-4 of the interval fixes it
+        # and changes nothing else (z0 is already consistent)
+        o["first_time"] = 1e-4
     if settings.get("max_step"):
         o["max_step_size"] = float(settings["max_step"])
     if settings.get("quad_err_con"):
@@ -42,10 +49,136 @@ def _opts(settings, grid, dae=False):
         o["jit"] = True
         o["compiler"] = "shell"
         import tempfile
-        # the compiler's object files go to the temporary folder, not the working directory
-        o["jit_options"] = {"flags": ["-O2"], "verbose": False,
+        # the compiler's object files go to the temporary folder, not the working directory.
+        # -O1: measured on the full SH7V55-like unit, as fast as -O2/-O3 (0.085 s per
+        # revolution) for 3.7 s of gcc instead of 5.5-6.5 s
+        o["jit_options"] = {"flags": [str(settings.get("jit_flags", "-O1"))], "verbose": False,
                             "directory": tempfile.gettempdir() + "/"}
+        # a saved integrator carries its compiled code (make_integrator's disk cache)
+        o["jit_serialize"] = "embed"
     return o
+
+
+# ---------------------------------------------------------------- compiled-integrator cache
+def cache_dir():
+    """Where JIT-compiled integrators are kept between runs: ``$HYDROSPICE_CACHE`` or
+    ``$XDG_CACHE_HOME/hydrospice/jit`` (default ``~/.cache/hydrospice/jit``); the value
+    ``off`` (or an unwritable folder) turns the cache off."""
+    import os
+    from pathlib import Path
+    env = os.environ.get("HYDROSPICE_CACHE")
+    if env is not None and env.strip().lower() in ("off", "0", "none", ""):
+        return None
+    d = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME") or
+                                   Path.home() / ".cache") / "hydrospice" / "jit"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return d if os.access(d, os.W_OK) else None
+
+
+def integrator_key(solver, dae, t0, tout, opts) -> str:
+    """Hash of everything the compiled integrator is made of: CasADi's serialisation of the
+    DAE's expression graph (which the generated C code is written from), the solver, the
+    output grid, the options (tolerances, flags), the CasADi version and the compiler."""
+    import hashlib
+    import json
+    names = [k for k in ("x", "z", "p", "t") if k in dae]
+    outs = [k for k in ("ode", "alg", "quad") if k in dae]
+    f = ca.Function("dae_key", [dae[k] for k in names], [dae[k] for k in outs])
+    h = hashlib.sha256()
+    h.update(f.serialize().encode())
+    cc = shutil.which("gcc") or ""
+    h.update(json.dumps({"solver": solver, "t0": float(t0), "tout": [float(v) for v in tout],
+                         "opts": {k: v for k, v in opts.items() if k != "jit_options"},
+                         "flags": (opts.get("jit_options") or {}).get("flags"),
+                         "in": names, "out": outs, "casadi": ca.__version__, "cc": cc},
+                        sort_keys=True, default=str).encode())
+    return h.hexdigest()[:24]
+
+
+#: what make_integrator did last in this process (tests, benchmarks): "compiled",
+#: "loaded" (from the disk cache) or "plain" (no JIT: nothing to cache)
+CACHE_LOG: list = []
+
+
+#: the cache keeps at most this many bytes (the least recently used entries go first)
+CACHE_MAX_BYTES = 1 << 30
+
+
+def _prune(d):
+    files = sorted(d.glob("*.casadi"), key=lambda f: f.stat().st_atime, reverse=True)
+    total = 0
+    for f in files:
+        total += f.stat().st_size
+        if total > CACHE_MAX_BYTES:
+            for g in (f, f.with_name(f.name + ".lock")):
+                try:
+                    g.unlink()
+                except OSError:
+                    pass
+
+
+def make_integrator(name, solver, dae, t0, tout, opts):
+    """``casadi.integrator`` with a persistent on-disk cache of JIT-compiled integrators.
+
+    Without ``jit`` this is ``casadi.integrator``. With it, the integrator is looked up in
+    :func:`cache_dir` under :func:`integrator_key`; a miss compiles it (gcc) and saves it
+    with its binary embedded (``jit_serialize: embed``), so the compilation is paid once per
+    model structure and settings on a machine, not once per run or worker process. Writers
+    take a file lock (a second process waits for the first one's result instead of
+    compiling the same code again) and write atomically (a torn file is never loaded); an
+    unreadable entry is compiled again."""
+    import os
+    if not opts.get("jit"):
+        CACHE_LOG.append("plain")
+        return ca.integrator(name, solver, dae, t0, tout, opts)
+    d = cache_dir()
+    if d is None:
+        CACHE_LOG.append("compiled")
+        return ca.integrator(name, solver, dae, t0, tout, opts)
+    key = integrator_key(solver, dae, t0, tout, opts)
+    path = d / f"{name}-{key}.casadi"
+
+    def load():
+        if path.is_file():
+            try:
+                F = ca.Function.load(str(path))
+                CACHE_LOG.append("loaded")
+                return F
+            except Exception:          # a file of another CasADi build, or damaged
+                return None
+        return None
+
+    F = load()
+    if F is not None:
+        return F
+    lock = open(str(path) + ".lock", "a")
+    try:
+        try:
+            import fcntl
+            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        except (ImportError, OSError):    # pragma: no cover  (not POSIX)
+            pass
+        F = load()                        # another process may have written it meanwhile
+        if F is not None:
+            return F
+        F = ca.integrator(name, solver, dae, t0, tout, opts)
+        CACHE_LOG.append("compiled")
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.part")
+        try:
+            F.save(str(tmp))
+            os.replace(tmp, path)
+            _prune(d)
+        except Exception:                 # a full disk: the run goes on without caching
+            pass
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        return F
+    finally:
+        lock.close()
 
 
 class Integrator:
@@ -75,8 +208,8 @@ class Integrator:
             self.build_s = _time.perf_counter() - t0
             return
         opts = _opts(settings, grid, dae=not model.is_ode)
-        self.F = ca.integrator("F", solver, dae, float(self.grid[0]), self.grid[1:].tolist()
-                               if len(self.grid) > 1 else [float(self.grid[0])], opts)
+        self.F = make_integrator("F", solver, dae, float(self.grid[0]), self.grid[1:].tolist()
+                                 if len(self.grid) > 1 else [float(self.grid[0])], opts)
         self.build_s = _time.perf_counter() - t0
 
     def run(self, p=None, x0=None, z0=None):

@@ -38,8 +38,11 @@ def _serial_chain(points, outputs):
     """A chain of points with a PeriodicRunner of our own: built here from the netlist, the
     parameters written out by hand, each point from the last one's periodic state."""
     m = build(load_netlist(B1, overrides=NOJIT))
+    # the map's settings: the non-quadrature outputs' means integrated by the solver, the
+    # quadratures under error control
     runner = PeriodicRunner(m, n_per_period=360, settings={"rtol": 1e-8, "atol": 1e-8,
-                                                            "jit": False})
+                                                            "jit": False, "quad_err_con": True},
+                            quad_outputs=[o for o in outputs if o not in m.quad_names])
     xs, out = None, []
     for n, dp, x in points:
         p_high = 1e5 + dp * 1e5
@@ -47,7 +50,15 @@ def _serial_chain(points, outputs):
         p = m.params({"dyno.w0": n * math.pi / 30, "supply.p": p_high, "tank.p": 1e5,
                       "unit.chambers.beta": beta, "unit.vol_B.p0": p_high,
                       "unit.chambers.p0": p_high, "unit.vol_A.p0": 1e5})
-        r = runner.run(60.0 / n, outputs, p=p, xs0=xs, tol=1e-5, max_periods=60)
+        # absolute floors of the convergence test: 1 % of the theoretical mass flow, torque
+        # and the pressure difference (B1: 7 pistons, D 20 mm, R_A 32.8 mm)
+        V_g = 7 * math.pi / 4 * 0.02 ** 2 * 2 * 0.0328 * x * math.sin(math.radians(25))
+        Q_th, M_th = V_g * n / 60, V_g * dp * 1e5 / (2 * math.pi)
+        rho = p[m.param_index("fluid.rho0")]
+        scales = {o: 0.01 * (rho * Q_th if o.endswith(".mass") else M_th if "M_kin" in o
+                             else dp * 1e5 if o.endswith(".p") else Q_th) for o in outputs}
+        r = runner.run(60.0 / n, outputs, p=p, xs0=xs, tol=1e-5, max_periods=60,
+                       scales=scales)
         assert r.converged
         out.append((r, m, p))
         xs = r.xs_end
