@@ -35,6 +35,8 @@ class Reference:
     periods: int
     converged: bool
     error: str | None = None
+    Z: np.ndarray | None = None     # z(t) over the reference's last period (Newton's start
+    #                                 for ODE-alone evaluations)
 
 
 @dataclass
@@ -88,20 +90,24 @@ class Evaluator:
             op = self.ops[k]
             p = self.p_of(k, theta_ref)
             xs, zs = cold_start(self.rig, p)
+            # an ODE-alone model's references: CVODES to periodic state, then z(t) by
+            # Newton along the last period (cheap); confirmations run IDAS
             futs.append((k, self.executor.submit(simulate_task, self.ref, p, op.T, xs, zs,
-                                                 0.0, True)))
+                                                 0.0, True, not self.rig.ode_alone)))
         for k, f in futs:
             tr: Traj = f.result()
             self.refs[k] = Reference(tr.xs_end, tr.zs_end, tr.t_end, tr.periods, tr.converged,
-                                     tr.error)
+                                     tr.error, tr.Z if tr.error is None else None)
             if progress is not None:
                 progress.update(1)
         return self.refs
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, requests):
+    def evaluate(self, requests, effs=None):
         """requests: list of (theta, k). Returns a list of result dicts (``CalRig.
-        efficiencies``: eta_v, eta_hm, converged, change, error)."""
+        efficiencies``: eta_v, eta_hm, converged, change, error). ``effs``: the efficiencies
+        wanted (default both; the others come back NaN - an ODE-alone trajectory's
+        algebraic unknowns are then solved only when an output needs them)."""
         tic = _time.perf_counter()
         st = self.stats
         st.requests += len(requests)
@@ -159,7 +165,8 @@ class Evaluator:
         out = [None] * len(requests)
         for gk, (tr, k, idx) in groups.items():
             P = np.stack([ps[i] for i in idx], axis=1)
-            res = self.rig.efficiencies(self.ops[k], tr, P)
+            res = self.rig.efficiencies(self.ops[k], tr, P, need=effs,
+                                        z_guess=self.refs[k].Z)
             for i, r in zip(idx, res):
                 out[i] = r
         st.wall += _time.perf_counter() - tic
@@ -190,6 +197,7 @@ class Evaluator:
             r = self.rig.efficiencies(self.ops[k], tr, p)[0]
             r["periods"] = tr.periods
             r["converged"] = tr.converged
+            r["solver"] = tr.solver
             out[k] = r
             if progress is not None:
                 progress.update(1)

@@ -43,6 +43,15 @@ class ParameterStructure:
     value_deps: dict                  # value name -> bool mask
     algebraic: np.ndarray = None      # bool: only in decoupled algebraic blocks (re-solve)
     decoupled_z: np.ndarray = None    # bool per algebraic unknown: in a decoupled block
+    feed_z: np.ndarray = None         # bool per algebraic unknown: seen by the ODE, the events
+    #                                   or a quadrature in use
+    value_z: dict = None              # value name -> True when it depends on an algebraic unknown
+
+    @property
+    def ode_alone(self) -> bool:
+        """The ODE, the events and the quadratures in use see no algebraic unknown: the
+        states can be integrated alone (CVODES) and z(t) solved afterwards, where needed."""
+        return self.feed_z is not None and len(self.feed_z) > 0 and not self.feed_z.any()
 
     @property
     def decoupled_alg(self) -> list:
@@ -90,9 +99,9 @@ def classify(model, quads=(), values=()) -> ParameterStructure:
         qd[q] = _cols(m.quad[i], m.p, n)
     algebraic = np.zeros(n, bool)
     dec_z = np.zeros(nz, bool)
+    feed = set()
     if nz:
         # algebraic unknowns that feed the states, the events or a quadrature in use
-        feed = set()
         used_q = [m.quad[m.quad_names.index(q)] for q in quads]
         for e in [feed_expr] + used_q:
             if e.numel():
@@ -126,39 +135,91 @@ def classify(model, quads=(), values=()) -> ParameterStructure:
             else:
                 state[c] = True
         algebraic &= ~state
-    vd = {}
+    vd, vz = {}, {}
     if values:
         V = m.values_fn(m.t, m.xs, m.zs, m.p)
         for v in values:
-            vd[v] = _cols(V[m.value_names.index(v)], m.p, n)
-    return ParameterStructure(list(m.param_names), state, qd, vd, algebraic, dec_z)
+            e = V[m.value_names.index(v)]
+            vd[v] = _cols(e, m.p, n)
+            vz[v] = bool(nz) and bool(_cols(e, m.zs, nz).any())
+    feed_z = np.zeros(nz, bool)
+    feed_z[sorted(feed)] = True
+    return ParameterStructure(list(m.param_names), state, qd, vd, algebraic, dec_z, feed_z, vz)
 
 
 class AlgebraicSolver:
-    """Newton re-solve of the algebraic unknowns at stored time points, states fixed (the
+    """Newton re-solve of the algebraic unknowns at stored time points, states fixed.
+
+    CasADi's ``fast_newton`` (plain Newton on the exact sparse Jacobian; C-compiled with
+    ``jit``), mapped over every (time point, parameter vector) column at once; stops at a
+    residual of ``abstol`` (absolute, in the equations' units) or a step of ``abstolStep``.
+    Columns it leaves non-finite are solved again by the ``newton`` rootfinder (the
     tolerances of ``solver.integrate.Integrator.polish``)."""
 
-    def __init__(self, model):
+    def __init__(self, model, jit=False, abstol=1e-10, abstol_step=1e-13):
         m = model
         g = ca.Function("g_cal", [m.zs, ca.vertcat(m.xs, m.p, m.t)], [m.alg])
         self.g = g
         self.rf = ca.rootfinder("rf_cal", "newton", g, {"error_on_fail": False,
                                                         "max_iter": 100, "abstol": 1e-15,
                                                         "abstolStep": 1e-15})
+        fast = ca.rootfinder("rf_cal_fast", "fast_newton", g, {
+            "error_on_fail": False, "max_iter": 50, "abstol": float(abstol),
+            "abstolStep": float(abstol_step)})
+        self.fast = fast
+        if jit:
+            import shutil
+            import tempfile
+            if shutil.which("gcc"):
+                zz = ca.MX.sym("z", g.size1_in(0))
+                pp = ca.MX.sym("q", g.size1_in(1))
+                try:
+                    self.fast = ca.Function("rf_cal_jit", [zz, pp], [fast(zz, pp)], {
+                        "jit": True, "compiler": "shell",
+                        "jit_options": {"flags": ["-O2"], "verbose": False,
+                                        "directory": tempfile.gettempdir() + "/"}})
+                except RuntimeError:            # pragma: no cover - no working compiler
+                    self.fast = fast
         self._maps = {}
+        self._slow = {}
+
+    def _map(self, N):
+        if N not in self._maps:
+            self._maps[N] = self.fast.map(N, "serial")
+        return self._maps[N]
+
+    def solve_path(self, t, X, z0, p):
+        """z(t) along a trajectory by continuation: each grid point from the previous one's
+        solution (the first from ``z0``); NaN columns where Newton failed (nz, g)."""
+        p = np.asarray(p, float)
+        z = np.asarray(z0, float)
+        out = np.full((len(z), len(t)), np.nan)
+        for j in range(len(t)):
+            zj = self.solve(t[j:j + 1], X[:, j:j + 1], z[:, None], p[:, None])[:, 0]
+            if not np.all(np.isfinite(zj)):
+                break
+            out[:, j] = z = zj
+        return out
 
     def solve(self, t, X, Z, P):
-        """Z for each column of P (k parameter vectors): array (nz, g * k), blocks of g."""
+        """Z for each column of P (k parameter vectors): array (nz, g * k), blocks of g.
+        ``Z``: the starting values (nz, g)."""
         P = np.atleast_2d(np.asarray(P, float))
         g = len(t)
         k = P.shape[1]
         N = g * k
-        if N not in self._maps:
-            self._maps[N] = self.rf.map(N)
         par = np.vstack([np.tile(X, (1, k)), np.repeat(P, g, axis=1), np.tile(t, k)[None, :]])
         Zg = np.tile(Z, (1, k))
-        Zs = np.array(self._maps[N](Zg, par))
+        Zs = np.array(self._map(N)(Zg, par))
         ok = np.all(np.isfinite(Zs), axis=0)
+        if not ok.all():
+            bad = np.nonzero(~ok)[0]
+            nb = len(bad)
+            if nb not in self._slow:
+                self._slow[nb] = self.rf.map(nb)
+            Zb = np.array(self._slow[nb](Zg[:, bad], par[:, bad]))
+            Zs[:, bad] = Zb
+            ok = np.all(np.isfinite(Zs), axis=0)
         return np.where(ok[None, :], Zs, np.nan)
 
 
@@ -175,34 +236,51 @@ class OutputEvaluator:
         self.fn = ca.Function("cal_outputs", [m.t, m.xs, m.zs, m.p], [sel])
         self.n_grid = int(n_grid)
         self._maps = {}
+        self._sub = {}
 
     @classmethod
     def from_function(cls, fn, names, n_grid):
         self = cls.__new__(cls)
         self.names, self.fn, self.n_grid, self._maps = list(names), fn, int(n_grid), {}
+        self._sub = {}
         return self
 
-    def _map(self, k):
-        if k not in self._maps:
-            self._maps[k] = self.fn.map(k)
-        return self._maps[k]
+    def _fn(self, rows):
+        if rows is None or list(rows) == list(range(len(self.names))):
+            return self.fn, None
+        rows = tuple(int(r) for r in rows)
+        if rows not in self._sub:
+            f = self.fn
+            args = [ca.SX.sym(f"a{i}", f.sparsity_in(i)) for i in range(f.n_in())]
+            out = f(*args)
+            self._sub[rows] = ca.Function("cal_outputs_sel", args,
+                                          [ca.vertcat(*[out[r] for r in rows])])
+        return self._sub[rows], rows
 
-    def means(self, t, X, Z, P, ZZ=None):
+    def _map(self, k, rows=None):
+        fn, key = self._fn(rows)
+        if (k, key) not in self._maps:
+            self._maps[(k, key)] = fn.map(k)
+        return self._maps[(k, key)]
+
+    def means(self, t, X, Z, P, ZZ=None, rows=None):
         """Cycle means (trapezoidal rule over the stored period t[0]..t[-1]) of the outputs
-        for each column of P (n_param x k): array (len(names), k). ``ZZ``: algebraic
-        unknowns per column (nz, g * k) when they were re-solved."""
+        for each column of P (n_param x k): array (len(names), k) - or only the ``rows``
+        (indices into ``names``), in that order. ``ZZ``: algebraic unknowns per column
+        (nz, g * k) when they were re-solved."""
         P = np.atleast_2d(np.asarray(P, float))
         if P.shape[0] != self.fn.size1_in(3):
             P = P.T
         k = P.shape[1]
         g = len(t)
-        if not self.names:
+        n_out = len(self.names) if rows is None else len(rows)
+        if not n_out:
             return np.zeros((0, k))
         tt = np.tile(t, k)
         XX = np.tile(X, (1, k))
         if ZZ is None:
-            ZZ = np.tile(Z, (1, k)) if Z.size else np.zeros((0, g * k))
+            ZZ = np.tile(Z, (1, k)) if Z.size else np.zeros((self.fn.size1_in(2), g * k))
         PP = np.repeat(P, g, axis=1)
-        V = np.array(self._map(g * k)(tt, XX, ZZ, PP)).reshape(len(self.names), k, g)
+        V = np.array(self._map(g * k, rows)(tt, XX, ZZ, PP)).reshape(n_out, k, g)
         T = t[-1] - t[0]
         return np.trapezoid(V, t, axis=2) / T

@@ -38,7 +38,8 @@ from hydrospice.ports.errors import HydrospiceError
 
 from .evaluate import Evaluator, Reference
 from .executors import make_executor
-from .optimize import Job, dumps, front_of, loads, make_algorithm, refine_job, run_jobs
+from .optimize import (Job, dumps, front_of, loads, make_algorithm, objectives, refine_job,
+                       run_jobs)
 from .problem import CalibrationProblem, ProblemError
 from .rig import CalRig, init_worker, register_rig
 
@@ -124,6 +125,7 @@ class Stage:
     free: list                 # parameter indices
     effs: list
     pareto: bool = False
+    refine_only: bool = False      # no GA: a local refinement from the stages before
 
 
 def plan_stages(problem: CalibrationProblem, rig: CalRig, effs):
@@ -171,6 +173,21 @@ def plan_stages(problem: CalibrationProblem, rig: CalRig, effs):
                             ["eta_v"]),
                       Stage(f"{', '.join(names[i].name for i in B)} against eta_hm", B,
                             ["eta_hm"])]
+            # parameters fitted to eta_v that also act on eta_hm (a gap in a viscous
+            # friction term): their eta_hm effect was not seen by the first stage, so all
+            # parameters are refined together on both efficiencies from the two stages'
+            # result (least squares; every Jacobian column of a friction parameter is a
+            # fast-path evaluation)
+            cross = [names[i].name for i in A if "eta_hm" in info[i]["acts_on"]]
+            joint = getattr(problem, "joint", "auto")
+            if joint == "true" or (joint == "auto" and cross):
+                stages.append(Stage("all parameters against eta_v + eta_hm (joint "
+                                    "refinement)", list(range(n)), ["eta_v", "eta_hm"],
+                                    refine_only=True))
+                if cross:
+                    notes.append(f"{', '.join(cross)} also act on eta_hm (model structure): "
+                                 "joint refinement of all parameters after the decomposed "
+                                 "stages")
             return stages, info, mode, notes
     if mode in ("sum", "pareto"):
         st = [Stage("all parameters against " + (
@@ -218,6 +235,9 @@ class Checkpoint:
 
 def _job_json(j: Job):
     alg = j.alg
+    if alg is None:             # a refinement-only stage
+        return {"name": j.name, "generation": 0, "done": j.done, "evals": j.evals,
+                "history": j.history}
     d = {"name": j.name, "generation": int(alg.n_iter - 1) if alg.n_iter else 0,
          "done": j.done, "evals": j.evals, "history": j.history}
     if alg.pop is not None and len(alg.pop):
@@ -295,7 +315,17 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
     t_start = _time.perf_counter()
     out = Path(out or problem.out or Path("out") / "calibration" / problem.name)
     out.mkdir(parents=True, exist_ok=True)
-    rig = CalRig(problem.rig)
+    try:
+        rig = CalRig(problem.rig)
+    except HydrospiceError as exc:
+        msg = exc.message if hasattr(exc, "message") else str(exc)
+        marks = getattr(problem, "_marks", {})
+        for key in ("rig.temperature", "rig.periodic"):
+            if msg.startswith(key):
+                mk = marks.get(key)
+                raise ProblemError(msg, file=problem.file, line=mk[0] if mk else None,
+                                   column=mk[1] if mk else None) from None
+        raise
     register_rig(rig)
     check_parameters(problem, rig)
     ms, cal_pts, val_pts, notes = problem.load_points(rig.mode)
@@ -307,6 +337,8 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
                            "measurement file's rejected rows)", file=problem.file)
     pts = list(cal_pts) + [p for p in val_pts if p not in cal_pts]
     ops = [rig.operating(i, p) for i, p in enumerate(pts)]
+    for op in ops:
+        notes += op.notes
     cal = list(range(len(cal_pts)))
     val = [i for i, p in enumerate(pts) if p in val_pts]
     effs = [e for e in problem.efficiencies if any(getattr(p, e) is not None for p in cal_pts)]
@@ -338,7 +370,8 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
         # ---- reference states
         if state is not None and state.get("refs"):
             E.refs = {int(k): Reference(np.asarray(r["xs"]), np.asarray(r["zs"]), r["t_end"],
-                                        r["periods"], r["converged"], r.get("error"))
+                                        r["periods"], r["converged"], r.get("error"),
+                                        None if r.get("Z") is None else np.asarray(r["Z"]))
                       for k, r in state["refs"].items()}
         phases = {}
         tph = _time.perf_counter()
@@ -363,7 +396,8 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
                          "uninterrupted one in the last digits; run with PYTHONHASHSEED=0 (the "
                          "hydrospice command does)")
         refs_json = {k: {"xs": r.xs.tolist(), "zs": r.zs.tolist(), "t_end": r.t_end,
-                         "periods": r.periods, "converged": r.converged, "error": r.error}
+                         "periods": r.periods, "converged": r.converged, "error": r.error,
+                         "Z": r.Z}
                      for k, r in E.refs.items()}
         start_stage = 0
         jobs = None
@@ -372,8 +406,9 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
             tracks = state["tracks"]
             stage_results = state["stage_results"]
             jobs = state.get("jobs")
-        total = len(stages) * problem.generations
-        done_gens = start_stage * problem.generations + (
+        gens = [0 if st.refine_only else problem.generations for st in stages]
+        total = sum(gens)
+        done_gens = sum(gens[:start_stage]) + (
             max(j.history[-1]["gen"] for j in jobs if j.history) if jobs and any(
                 j.history for j in jobs) else 0)
         bar = _bar(progress, total, problem.name, "gen", initial=done_gens)
@@ -386,7 +421,14 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
                             np.asarray(tr["theta"], float), lower[stage.free],
                             upper[stage.free], stage.effs, stage.pareto,
                             seed=problem.seed + 7919 * ti + 104729 * si)
-                    j.alg = make_algorithm(j, problem.population, problem.generations)
+                    if stage.refine_only:
+                        x = j.x_of(j.base)
+                        F, _ = objectives(E, j, [x], pts)
+                        j.done = True
+                        j.result = {"x": x.tolist(), "F": float(F[0].sum()),
+                                    "theta": j.base.tolist()}
+                    else:
+                        j.alg = make_algorithm(j, problem.population, problem.generations)
                     jobs.append(j)
 
             def save(jobs_, si=si):
@@ -403,20 +445,26 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
             # ---- refinement, results
             res = {"name": stage.name, "effs": stage.effs, "free": [params[i].name
                                                                     for i in stage.free],
-                   "pareto": stage.pareto, "jobs": []}
+                   "pareto": stage.pareto, "refine_only": stage.refine_only, "jobs": []}
             for ti, j in enumerate(jobs):
                 jr = {"name": j.name, "ga": dict(j.result), "history": j.history,
                       "evals": j.evals}
                 theta = np.asarray(j.result["theta"], float)
-                if problem.refine != "none":
-                    rr = refine_job(j, E, pts, problem.refine, problem.refine_maxfev)
+                method = problem.refine
+                if stage.refine_only and method == "none":
+                    method = "least-squares"
+                if method != "none":
+                    rr = refine_job(j, E, pts, method, problem.refine_maxfev)
                     jr["refined"] = rr
                     if rr["improved"]:
                         theta = np.asarray(rr["theta"], float)
                 if stage.pareto:
                     jr["front"] = front_of(j)
-                jr["population"] = {"X": [j.theta(x).tolist() for x in j.alg.pop.get("X")],
-                                    "F": j.alg.pop.get("F").tolist()}
+                if j.alg is not None:
+                    jr["population"] = {"X": [j.theta(x).tolist() for x in j.alg.pop.get("X")],
+                                        "F": j.alg.pop.get("F").tolist()}
+                else:
+                    jr["population"] = {"X": [j.result["theta"]], "F": [[j.result["F"]]]}
                 jr["theta"] = theta.tolist()
                 tracks[ti]["theta"] = theta.tolist()
                 res["jobs"].append(jr)
@@ -504,7 +552,7 @@ def _spread(problem, E, track, stages, stage_results, ti, pts):
     out = {"parameters": {}, "stages": []}
     for stage, sr in zip(stages, stage_results):
         pop = np.asarray(sr["jobs"][ti]["population"]["X"], float)
-        for i in stage.free:
+        for i in ([] if stage.refine_only else stage.free):
             ps = params[i]
             col = pop[:, i]
             out["parameters"][ps.name] = {
@@ -527,7 +575,7 @@ def _linearised(E, points, theta, stage, params, pts, out):
             th[i] = np.clip(th[i] + sgn * h[a], params[i].lower, params[i].upper)
             reqs += [(th, k) for k in points]
     reqs += [(theta, k) for k in points]
-    res = E.evaluate(reqs)
+    res = E.evaluate(reqs, effs=stage.effs)
     npnt = len(points)
 
     def resid(block):

@@ -120,7 +120,7 @@ def make_algorithm(job: Job, population: int, generations: int):
 def objectives(evaluator, job: Job, X, pts):
     """F (len(X) x n_obj) of Eq. 36-39 over the job's points; also the per-point errors."""
     reqs = [(job.theta(x), k) for x in X for k in job.points]
-    res = evaluator.evaluate(reqs)
+    res = evaluator.evaluate(reqs, effs=job.effs)
     return _fold(job, X, res, pts)
 
 
@@ -158,7 +158,7 @@ def run_jobs(jobs, evaluator, pts, *, checkpoint=None, progress=None, label=""):
             X = pop.get("X")
             asks.append((j, pop, X))
             reqs += [(j.theta(x), k) for x in X for k in j.points]
-        res = evaluator.evaluate(reqs)
+        res = evaluator.evaluate(reqs, effs=sorted({e for j in active for e in j.effs}))
         pos = 0
         for j, pop, X in asks:
             n = len(X) * len(j.points)
@@ -206,9 +206,66 @@ def front_of(job: Job):
     return [{"theta": job.theta(X[i]).tolist(), "F": F[i].tolist()} for i in idx]
 
 
+def residuals(evaluator, job: Job, X, pts):
+    """Signed relative errors (eta_sim - eta_exp) / eta_exp of the job's points and
+    efficiencies for each row of X, in ONE batch of requests (the executor simulates the
+    rows' missing trajectories in parallel; rows that change only output-only or algebraic
+    parameters are served by the fast path): array (len(X), n_residuals)."""
+    reqs = [(job.theta(x), k) for x in X for k in job.points]
+    res = evaluator.evaluate(reqs, effs=job.effs)
+    out = []
+    it = iter(res)
+    for _ in range(len(X)):
+        r = []
+        for k in job.points:
+            rr = next(it)
+            for e in job.effs:
+                exp = getattr(pts[k], e)
+                if exp is None:
+                    continue
+                sim = rr.get(e)
+                r.append(PENALTY if sim is None or not np.isfinite(sim) else (sim - exp) / exp)
+        out.append(r)
+    return np.array(out, float)
+
+
+def _least_squares(job, evaluator, pts, x0, maxfev):
+    """Trust-region least squares (scipy ``least_squares``, 'trf', bounds [0, 1]) on the
+    relative errors; the Jacobian by forward differences, every column of it in one batch.
+    ``maxfev`` counts residual vectors (a Jacobian costs n of them)."""
+    from scipy.optimize import least_squares
+    n = len(x0)
+    h = 5e-3
+    count = {"n": 0}
+    memo = {}
+
+    def fun(x):
+        x = np.clip(np.asarray(x, float), 0.0, 1.0)
+        k = x.tobytes()
+        if k not in memo:
+            memo[k] = residuals(evaluator, job, [x], pts)[0]
+            count["n"] += 1
+        return memo[k]
+
+    def jac(x):
+        x = np.clip(np.asarray(x, float), 0.0, 1.0)
+        r0 = fun(x)
+        steps = np.where(x + h <= 1.0, h, -h)
+        XX = [x + steps[i] * np.eye(n)[i] for i in range(n)]
+        R = residuals(evaluator, job, XX, pts)
+        count["n"] += n
+        return ((R - r0[None, :]) / steps[:, None]).T
+
+    iters = max(1, maxfev // (n + 1))
+    r = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method="trf", max_nfev=iters,
+                      x_scale=1.0, xtol=1e-6, ftol=1e-8, gtol=1e-8)
+    return np.clip(r.x, 0.0, 1.0), count["n"], r
+
+
 def refine_job(job: Job, evaluator, pts, method: str, maxfev: int):
-    """scipy.optimize.minimize from the job's GA best; returns a dict (x, F, theta, nfev,
-    improved)."""
+    """scipy.optimize from the job's GA best (``minimize``: nelder-mead, l-bfgs-b; or
+    ``least_squares`` on the relative errors); returns a dict (x, F, theta, nfev,
+    improved). F is always the job's objective (Eq. 36-39)."""
     from scipy.optimize import minimize
     x0 = np.asarray(job.result["x"], float)
     f0 = job.result["F"]
@@ -223,6 +280,12 @@ def refine_job(job: Job, evaluator, pts, method: str, maxfev: int):
         return cache[k]
 
     bounds = [(0.0, 1.0)] * len(x0)
+    if method == "least-squares":
+        x, nres, _ = _least_squares(job, evaluator, pts, x0, maxfev)
+        fx = f(x)
+        return {"method": method, "x": x.tolist(), "F": float(fx),
+                "theta": job.theta(x).tolist(), "nfev": int(nres), "improved": bool(fx < f0),
+                "F_ga": f0}
     if method == "nelder-mead":
         r = minimize(f, x0, method="Nelder-Mead", bounds=bounds,
                      options={"maxfev": maxfev, "xatol": 1e-5, "fatol": 1e-9,

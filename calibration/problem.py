@@ -28,7 +28,7 @@ __all__ = ["ProblemError", "CalibrationProblem", "load_problem", "ParamSpec", "R
 OBJECTIVE_MODES = ("auto", "eta_v", "eta_hm", "sum", "pareto", "decomposed")
 LEVELS = ("first", "second")
 ALGORITHMS = ("ga", "nsga2")
-REFINERS = ("none", "nelder-mead", "l-bfgs-b")
+REFINERS = ("none", "nelder-mead", "l-bfgs-b", "least-squares")
 EFFICIENCIES = ("eta_v", "eta_hm")
 
 
@@ -97,7 +97,7 @@ class _Ctx:
         return ProblemError(msg, file=self.file, line=line, column=col, item=path)
 
     def mark(self, d, k):
-        if isinstance(d, MDict) and k in d.marks:
+        if isinstance(d, MDict) and k in getattr(d, "marks", {}):
             return d.marks[k]
         return getattr(d, "mark", None)
 
@@ -191,6 +191,8 @@ class RigSpec:
     max_periods: int = 40
     jit: bool = False
     fixed: dict = field(default_factory=dict)     # model parameter -> value (SI or "10 um")
+    ode_alone: str = "auto"               # auto | true | false (rig._Sim)
+    temperature: dict = field(default_factory=dict)   # rig._Temperature (SI values)
 
     def key(self) -> str:
         """Identity of the worker-side rig: the model and the integration settings. Not the
@@ -253,6 +255,7 @@ class CalibrationProblem:
     workers: int | None = None
     refine: str = "none"
     refine_maxfev: int = 60
+    joint: str = "auto"           # decomposed: a final joint refinement of all parameters
     identifiability: bool = True
     fast_path: bool = True
     calibration: Selector = field(default_factory=lambda: Selector("auto"))
@@ -290,6 +293,7 @@ class CalibrationProblem:
              "level": self.level, "eff": list(self.efficiencies), "mode": self.mode,
              "alg": self.algorithm, "pop": self.population, "gen": self.generations,
              "seed": self.seed, "refine": self.refine, "maxfev": self.refine_maxfev,
+             "joint": self.joint,
              "fast": self.fast_path,
              "meas": hashlib.sha256(Path(self.measurements).read_bytes()).hexdigest()
              if Path(self.measurements).exists() else None,
@@ -301,12 +305,14 @@ class CalibrationProblem:
 # ====================================================================== loader
 TOP = ("name", "description", "rig", "measurements", "points", "parameters", "fixed",
        "objective", "optimizer", "output")
-RIG = ("map", "netlist", "set", "periodic")
+RIG = ("map", "netlist", "set", "periodic", "temperature")
 PERIODIC = ("n_per_period", "settle_periods", "rtol", "atol", "tol", "reference_tol",
-            "max_periods", "jit")
+            "max_periods", "jit", "ode_alone")
+TEMPERATURE = ("column", "param", "viscosity", "nu40", "nu100", "rho")
+TEMPERATURE_COLUMNS = ("T_oil", "T_A", "T_B", "T_dr", "high")
 OBJECTIVE = ("level", "efficiencies", "mode")
 OPTIMIZER = ("algorithm", "population", "generations", "seed", "workers", "refine",
-             "refine_maxfev", "identifiability", "fast_path")
+             "refine_maxfev", "identifiability", "fast_path", "joint")
 OUTPUT = ("dir", "confirm", "plots")
 MEAS = ("file", "V_g_max", "mode", "high_port", "p_low")
 
@@ -383,6 +389,14 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         for k in ("rtol", "atol", "tol", "reference_tol"):
             setattr(rig, k, cx.number(per, k, "rig.periodic", getattr(rig, k)))
         rig.jit = bool(per.get("jit", False))
+        oa = per.get("ode_alone", "auto")
+        oa = {True: "true", False: "false"}.get(oa, oa)
+        if oa not in ("auto", "true", "false"):
+            raise cx.err("rig.periodic.ode_alone", f"expected auto, true or false, got {oa!r}",
+                         cx.mark(per, "ode_alone"))
+        rig.ode_alone = oa
+    if "temperature" in rd:
+        rig.temperature = _temperature(cx, rd["temperature"], cx.mark(rd, "temperature"))
     # ---------------------------------------------------------------- measurements
     md = doc["measurements"]
     mopts = {}
@@ -461,6 +475,12 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
                                 or workers < 0):
         raise cx.err("optimizer.workers", f"expected an integer >= 0 (0/1: in process), got "
                                           f"{workers!r}", cx.mark(opt, "workers"))
+    joint = opt.get("joint", "auto")
+    joint = {True: "true", False: "false"}.get(joint, joint) if isinstance(joint, bool) \
+        else joint
+    if joint not in ("auto", "true", "false"):
+        raise cx.err("optimizer.joint", f"expected auto, true or false, got {joint!r}",
+                     cx.mark(opt, "joint"))
     prob = CalibrationProblem(
         name=name, file=file, base_dir=str(base), rig=rig, measurements=str(mpath),
         measurement_options=mopts, parameters=params, level=level,
@@ -470,6 +490,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         seed=cx.integer(opt, "seed", "optimizer", 1, 0), workers=workers,
         refine=cx.choice(opt, "refine", "optimizer", REFINERS, "none"),
         refine_maxfev=cx.integer(opt, "refine_maxfev", "optimizer", 60, 1),
+        joint=joint,
         identifiability=bool(opt.get("identifiability", True)),
         fast_path=bool(opt.get("fast_path", True)), raw=dict(doc))
     # ---------------------------------------------------------------- points
@@ -484,8 +505,47 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         prob.out = str(_resolve_path(base, str(od["dir"])))
     prob.confirm = bool(od.get("confirm", True))
     prob.plots = bool(od.get("plots", True))
-    prob._marks = {"fixed": {k: m for k, (_, m) in fixed.items()}}
+    prob._marks = {"fixed": {k: m for k, (_, m) in fixed.items()},
+                   "rig.temperature": cx.mark(rd, "temperature") if "temperature" in rd
+                   else None,
+                   "rig.periodic": cx.mark(rd, "periodic") if "periodic" in rd else None}
     return prob
+
+
+def _temperature(cx, td, mark) -> dict:
+    """rig.temperature: which measured temperature sets which model parameter."""
+    path = "rig.temperature"
+    if not isinstance(td, dict):
+        raise cx.err(path, "expected a mapping {column, param} or {column, viscosity, nu40, "
+                           "nu100[, rho]}", mark)
+    cx.keys(td, path, TEMPERATURE)
+    out = {"column": str(td.get("column", "T_oil"))}
+    if out["column"] not in TEMPERATURE_COLUMNS:
+        raise cx.err(f"{path}.column", f"expected one of {', '.join(TEMPERATURE_COLUMNS)}, got "
+                                       f"{out['column']!r}", cx.mark(td, "column"))
+    if ("param" in td) == ("viscosity" in td):
+        raise cx.err(path, "give param: (a temperature parameter of the model, e.g. fluid.T) "
+                           "or viscosity: (a dynamic-viscosity parameter, e.g. fluid.mu0, "
+                           "with nu40 and nu100)", mark)
+    if "param" in td:
+        out["param"] = str(td["param"])
+        for k in ("nu40", "nu100", "rho"):
+            if k in td:
+                raise cx.err(f"{path}.{k}", "only with viscosity:", cx.mark(td, k))
+        return out
+    out["viscosity"] = str(td["viscosity"])
+    for k in ("nu40", "nu100"):
+        if k not in td:
+            raise cx.err(path, f"viscosity: needs {k} (kinematic viscosity, e.g. 46 cSt)", mark)
+        out[k] = cx.quantity(td, k, path, "m^2/s")
+        if not out[k] > 2e-6:
+            raise cx.err(f"{path}.{k}", "the Walther equation needs a viscosity above 2 cSt",
+                         cx.mark(td, k))
+    if not out["nu40"] > out["nu100"]:
+        raise cx.err(f"{path}.nu100", "nu100 must be below nu40", cx.mark(td, "nu100"))
+    if "rho" in td:
+        out["rho"] = cx.quantity(td, "rho", path, "kg/m^3")
+    return out
 
 
 def _bounds(cx, pname, spec, path, targets, pm) -> ParamSpec:

@@ -55,6 +55,7 @@ def point_records(result):
             rec[f"err_{e}_pct"] = None if errs.get(e) is None else 100 * errs[e]
         rec["converged"] = r.get("converged")
         rec["periods"] = r.get("periods")
+        rec["solver"] = r.get("solver")       # idas, or ode alone + newton where IDAS failed
         recs.append(rec)
     return recs
 

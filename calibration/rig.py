@@ -56,6 +56,9 @@ class Traj:
     wall: float
     error: str | None = None
     p: np.ndarray | None = None     # the parameter vector simulated
+    z_ok: bool = True               # Z holds z(t) on the grid (False: the ODE was integrated
+    #                                 alone and z(t) is solved when an output needs it)
+    solver: str = ""                # idas | cvodes | ode alone | ode alone + newton (...)
 
     @classmethod
     def failed(cls, msg, wall=0.0):
@@ -80,41 +83,121 @@ class Operating:
 
 class _Sim:
     """Periodic evaluations of a DAE given as CasADi expressions (``self.model``: xs, zs, p,
-    t, ode, alg, quad, quad_names, z) - shared by the full rig and the worker's copy."""
+    t, ode, alg, quad, quad_names, z) - shared by the full rig and the worker's copy.
 
-    def integrator(self):
-        if self._integ is None:
-            from hydrospice.solver.events import IntervalIntegrator
-            s = {"rtol": self.spec.rtol, "atol": self.spec.atol, "jit": self.spec.jit}
-            self._integ = IntervalIntegrator(self.model, s, self.tau[1:])
-        return self._integ
+    ``self.ode_alone``: the ODE and the quadratures in use see no algebraic unknown (the
+    hydro-mechanical unit: the fluid states never see the mechanical equilibrium). An
+    evaluation then integrates the ODE alone (CVODES, the used quadratures only) and leaves
+    z(t) unsolved (``Traj.z_ok`` False); :meth:`solve_z` solves it on the stored grid by
+    Newton when an output needs it. References and confirmations (``full=True``) always
+    integrate the whole DAE (IDAS)."""
+
+    ode_alone = False
+
+    def integrator(self, full=True):
+        from hydrospice.solver.events import IntervalIntegrator
+        s = {"rtol": self.spec.rtol, "atol": self.spec.atol, "jit": self.spec.jit}
+        if full or not self.ode_alone:
+            if self._integ is None:
+                self._integ = IntervalIntegrator(self.model, s, self.tau[1:])
+            return self._integ
+        if getattr(self, "_ode_integ", None) is None:
+            import casadi as ca
+            from types import SimpleNamespace
+            m = self.model
+            rows = [m.quad_names.index(q) for q in self.quads]
+            quad = ca.vertcat(*[m.quad[i] for i in rows]) if rows else ca.SX(0, 1)
+            om = SimpleNamespace(xs=m.xs, zs=ca.SX(0, 1), p=m.p, t=m.t, ode=m.ode,
+                                 alg=ca.SX(0, 1), quad=quad, is_ode=True,
+                                 quad_names=list(self.quads), flat=m.flat)
+            self._ode_integ = IntervalIntegrator(om, s, self.tau[1:])
+        return self._ode_integ
 
     def alg_solver(self):
         if self._alg is None:
             from .fastpath import AlgebraicSolver
-            self._alg = AlgebraicSolver(self.model)
+            self._alg = AlgebraicSolver(self.model, jit=bool(self.spec.jit))
         return self._alg
 
     def polish_z(self) -> bool:
         return bool(self._polish)
 
-    def _period(self, t_a, T, xs, zs, p):
-        Xr, Zr, Qr = self.integrator().run(t_a, t_a + T, xs, zs, p)
+    def _period(self, t_a, T, xs, zs, p, full=True):
+        integ = self.integrator(full)
+        Xr, Zr, Qr = integ.run(t_a, t_a + T, xs, zs, p)
         X = np.hstack([xs[:, None], Xr])
         Z = np.hstack([Zr[:, :1], Zr]) if Zr.size else np.zeros((0, self.n + 1))
-        qend = Qr[:, -1] if Qr.size else np.zeros(0)
+        names = integ.model.quad_names
+        qend = {q: float(Qr[names.index(q), -1]) for q in self.quads} if Qr.size else {}
         return t_a + self.tau * T, X, Z, qend
 
-    def _means(self, t, X, Z, qend, p, T):
-        m = self.model
-        q = {name: float(qend[m.quad_names.index(name)]) / T for name in self.quads}
-        v = self.out.means(t, X, Z, p[:, None])[:, 0] if self.values else []
-        return q, dict(zip(self.values, map(float, v)))
+    def _means(self, t, X, Z, qend, p, T, z_ok=True):
+        q = {name: qend[name] / T for name in self.quads}
+        vals = [v for v in self.values if z_ok or not self.values_z.get(v, True)]
+        if not vals:
+            return q, {}
+        V = self.out.means(t, X, Z if z_ok else np.zeros((len(self.model.z), len(t))),
+                           p[:, None])[:, 0]
+        return q, {n: float(V[self.values.index(n)]) for n in vals}
+
+    def solve_z(self, traj: Traj, guess) -> bool:
+        """z(t) of an ODE-alone trajectory on its grid (Newton from ``guess``: the point's
+        reference period, same phase); True when every grid point converged."""
+        if traj.z_ok:
+            return True
+        Z = self.alg_solver().solve(traj.t, traj.X, np.asarray(guess, float), traj.p[:, None])
+        if not np.all(np.isfinite(Z)):
+            return False
+        traj.Z = Z
+        traj.z_ok = True
+        return True
 
     def simulate(self, p, T, xs0, zs0=None, t0=0.0, settle=None, converge=False,
-                 tol=None, max_periods=None) -> Traj:
+                 tol=None, max_periods=None, full=None) -> Traj:
         """``settle`` periods then one kept (``converge``: until the cycle means change by
-        less than ``tol`` between two periods, at most ``max_periods``)."""
+        less than ``tol`` between two periods, at most ``max_periods``). ``full`` (default:
+        ``converge``): integrate the whole DAE even when the ODE could go alone. When IDAS
+        fails on a model whose ODE can go alone, the run is repeated with the ODE alone
+        (CVODES) and z(t) solved by Newton along the kept period (continuation from the
+        start's z) - the same DAE solution by another route (``Traj.solver``)."""
+        tic = _time.perf_counter()
+        full = bool(converge) if full is None else bool(full)
+        alone = self.ode_alone and not full
+        try:
+            tr = self._simulate(p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone)
+            if alone and converge and tr.error is None:
+                # a reference state: z(t) along the kept period too (Newton's start later)
+                m = self.model
+                z0 = np.asarray(zs0, float) if zs0 is not None else np.array(m.z0(tr.p)).ravel()
+                Z = self.alg_solver().solve_path(tr.t, tr.X, z0, tr.p)
+                if not np.all(np.isfinite(Z)):
+                    raise SolverError("the algebraic unknowns did not converge along the "
+                                      "period (ODE alone)")
+                tr.Z, tr.z_ok = Z, True
+                tr.zs_end = Z[:, -1].copy()
+                tr.solver = "ode alone + newton"
+        except SolverError as exc:
+            if alone or not self.ode_alone:
+                return Traj.failed(str(exc), _time.perf_counter() - tic)
+            try:
+                tr = self._simulate(p, T, xs0, zs0, t0, settle, converge, tol, max_periods,
+                                    True)
+            except SolverError as exc2:
+                return Traj.failed(f"{exc}; ODE alone: {exc2}", _time.perf_counter() - tic)
+            if tr.error is None:
+                m = self.model
+                z0 = np.asarray(zs0, float) if zs0 is not None else np.array(m.z0(tr.p)).ravel()
+                Z = self.alg_solver().solve_path(tr.t, tr.X, z0, tr.p)
+                if not np.all(np.isfinite(Z)):
+                    return Traj.failed(f"{exc}; ODE alone: the algebraic unknowns did not "
+                                       "converge along the period", _time.perf_counter() - tic)
+                tr.Z, tr.z_ok = Z, True
+                tr.zs_end = Z[:, -1].copy()
+                tr.solver = f"ode alone + newton (IDAS: {str(exc).splitlines()[-1][-120:]})"
+        tr.wall = _time.perf_counter() - tic
+        return tr
+
+    def _simulate(self, p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone):
         tic = _time.perf_counter()
         m = self.model
         p = np.asarray(p, float)
@@ -128,31 +211,33 @@ class _Sim:
         prev = None
         change = float("inf")
         k = 0
-        try:
-            while True:
-                k += 1
-                t, X, Z, qend = self._period(t_a, T, xs, zs, p)
-                xs, zs = X[:, -1], (Z[:, -1] if Z.size else zs)
-                t_a += T
-                if converge or k > settle or k == settle:
-                    q, v = self._means(t, X, Z, qend, p, T)
-                    cur = {**q, **v}
-                    if prev is not None:
-                        change = max(abs(cur[o] - prev[o]) / max(abs(cur[o]), abs(prev[o]),
-                                                                  1e-300) for o in cur)
-                    prev = cur
-                if converge:
-                    if k >= 2 and change < tol:
-                        break
-                    if k >= max_periods:
-                        break
-                elif k >= settle + 1:
+        while True:
+            k += 1
+            t, X, Z, qend = self._period(t_a, T, xs, zs, p, full=not alone)
+            xs, zs = X[:, -1], (Z[:, -1] if Z.size else zs)
+            t_a += T
+            if converge or (settle >= 1 and k >= settle):
+                q, v = self._means(t, X, Z, qend, p, T, z_ok=not alone)
+                cur = {**q, **v}
+                if prev is not None:
+                    change = max(abs(cur[o] - prev[o]) / max(abs(cur[o]), abs(prev[o]),
+                                                              1e-300) for o in cur)
+                prev = cur
+            if converge:
+                if k >= 2 and change < tol:
                     break
-        except SolverError as exc:
-            return Traj.failed(str(exc), _time.perf_counter() - tic)
+                if k >= max_periods:
+                    break
+            elif k >= settle + 1:
+                break
         if not np.all(np.isfinite(X)):
             return Traj.failed("non-finite states", _time.perf_counter() - tic)
-        qavg = {name: float(qend[m.quad_names.index(name)]) / T for name in self.quads}
+        qavg = {name: qend[name] / T for name in self.quads}
+        if alone:
+            return Traj(t, X, np.zeros((len(m.z), 0)), qavg, k, change,
+                        bool(change < tol) if math.isfinite(change) else None, xs.copy(),
+                        np.asarray(zs).copy(), t_a, _time.perf_counter() - tic, None, p.copy(),
+                        z_ok=False, solver="ode alone")
         if len(m.z) and self.polish_z():
             # the algebraic unknowns at the kept grid, polished by Newton (states fixed): the
             # same solve the fast path makes for new algebraic parameters
@@ -161,7 +246,8 @@ class _Sim:
                 Z = Zp
         ok = bool(change < tol) if math.isfinite(change) or k > 1 else None   # None: unchecked
         return Traj(t, X, Z, qavg, k, change, ok, xs.copy(),
-                    np.asarray(zs).copy(), t_a, _time.perf_counter() - tic, None, p.copy())
+                    np.asarray(zs).copy(), t_a, _time.perf_counter() - tic, None, p.copy(),
+                    solver="idas" if len(m.z) else "cvodes")
 
 
 
@@ -200,7 +286,16 @@ class CalRig(_Sim):
         self.speed_i = [m.param_index(n) for n in self.map.speed]
         self._structure = None
         self._alg = None
-        self._polish = bool(len(m.z)) and bool(self.structure().algebraic.any())
+        st = self.structure()
+        self._polish = bool(len(m.z)) and bool(st.algebraic.any())
+        self.values_z = dict(st.value_z or {})
+        mode = getattr(spec, "ode_alone", "auto")
+        if mode in (True, "true", "on") and not st.ode_alone:
+            raise HydrospiceError("rig.periodic.ode_alone: true, but the model's ODE or a "
+                                  "quadrature in use depends on algebraic unknowns")
+        self.ode_alone = bool(st.ode_alone) and mode not in (False, "false", "off")
+        self.temperature = _Temperature(getattr(spec, "temperature", None) or {}, m,
+                                        self.map.speed)
         self._ref = None
         self._payload = None
 
@@ -279,6 +374,7 @@ class CalRig(_Sim):
                     p[m.param_index(n)] = {"p_low": lo, "p_high": hi, "dp": hi - lo}[ax]
         for i, v in self.fixed.items():
             p[i] = v
+        notes += self.temperature.apply(p, pt)
         T = float(self.map.period(mp))
         w = float(p[self.speed_i[0]]) if self.speed_i else abs(pt.w)
         V_g = float(self.map.V_g(p, mp))
@@ -286,19 +382,40 @@ class CalRig(_Sim):
 
     # ------------------------------------------------------------------ simulation
     # ------------------------------------------------------------------ efficiencies
-    def efficiencies(self, op: Operating, traj: Traj, P) -> list[dict]:
+    def roles_for(self, need):
+        """Output roles the efficiencies in ``need`` are computed from."""
+        roles = set()
+        if "eta_v" in need:
+            roles |= {"Q_high", "Q_drain"}
+        if "eta_hm" in need:
+            roles |= {"torque", "p_high_port", "p_low_port"}
+        return [r for r in roles if r in self.roles]
+
+    def efficiencies(self, op: Operating, traj: Traj, P, need=("eta_v", "eta_hm"),
+                     z_guess=None) -> list[dict]:
         """eta_v, eta_hm (and the means they come from) for each column of P (parameter
-        vectors that share the trajectory's state parameters)."""
+        vectors that share the trajectory's state parameters). ``need``: the efficiencies
+        wanted (the others are NaN, their outputs not evaluated); ``z_guess``: where Newton
+        starts when an ODE-alone trajectory's z(t) is needed (the reference period)."""
         from hydrospice.library.bentaxis import efficiency as eff
         P = np.asarray(P, float)
         if P.ndim == 1:
             P = P[:, None]
+        need = set(need or ("eta_v", "eta_hm"))
         if traj.error is not None:
             return [{"eta_v": float("nan"), "eta_hm": float("nan"), "error": traj.error}
                     for _ in range(P.shape[1])]
+        roles = self.roles_for(need)
+        vals = sorted({self.roles[r][0] for r in roles if not self.roles[r][2]})
+        need_z = bool(len(self.model.z)) and any(self.values_z.get(v, True) for v in vals)
+        if need_z and not traj.z_ok:
+            if z_guess is None or not self.solve_z(traj, z_guess):
+                msg = "algebraic unknowns not solved on the stored trajectory (Newton)"
+                return [{"eta_v": float("nan"), "eta_hm": float("nan"), "error": msg}
+                        for _ in range(P.shape[1])]
         ZZ = None
         st = self.structure()
-        if len(self.model.z) and st.algebraic.any() and traj.p is not None:
+        if need_z and st.algebraic.any() and traj.p is not None:
             changed = np.any(P[st.algebraic, :] != traj.p[st.algebraic, None], axis=0)
             if changed.any():       # re-solve the decoupled algebraic blocks (fast path)
                 g = len(traj.t)
@@ -307,8 +424,15 @@ class CalRig(_Sim):
                 Zs = self.alg_solver().solve(traj.t, traj.X, traj.Z, P[:, idx])
                 for a, c in enumerate(idx):
                     ZZ[:, c * g:(c + 1) * g] = Zs[:, a * g:(a + 1) * g]
-        V = self.out.means(traj.t, traj.X, traj.Z, P, ZZ) if self.values else \
-            np.zeros((0, P.shape[1]))
+        Zt = traj.Z if traj.z_ok else np.zeros((len(self.model.z), len(traj.t)))
+        if vals:
+            Vsel = self.out.means(traj.t, traj.X, Zt, P, ZZ, rows=[self.values.index(v)
+                                                                   for v in vals])
+            V = np.full((len(self.values), P.shape[1]), np.nan)
+            for a, v in enumerate(vals):
+                V[self.values.index(v)] = Vsel[a]
+        else:
+            V = np.full((len(self.values), P.shape[1]), np.nan)
         vi = {n: i for i, n in enumerate(self.values)}
         out = []
         for c in range(P.shape[1]):
@@ -352,6 +476,7 @@ class CalRig(_Sim):
                  "nz": len(m.z), "np": len(m.param_names), "quad_names": list(m.quad_names),
                  "quads": list(self.quads), "values": list(self.values),
                  "polish": self._polish, "settings": settings,
+                 "ode_alone": bool(self.ode_alone), "values_z": dict(self.values_z),
                  "name": m.flat.circuit.name}
             key = hashlib.sha1(json.dumps({k: v for k, v in d.items()}, sort_keys=True,
                                           default=str).encode()).hexdigest()[:20]
@@ -373,6 +498,71 @@ class CalRig(_Sim):
             self._ref = RigRef(d["key"], str(path), self.spec)
             _RIGS[d["key"]] = self
         return self._ref
+
+
+class _Temperature:
+    """A measured temperature -> model parameters (``rig.temperature`` of the problem file).
+
+    ``{param: fluid.T}``: the model's own temperature parameter (``fluid.MineralOil``: its
+    viscosity, density and air content follow T); ``{viscosity: fluid.mu0, nu40, nu100[,
+    rho]}``: a fluid with a constant viscosity gets mu = nu(T) rho, nu(T) by the Walther
+    equation (ASTM D341) through the data-sheet points nu40 (40 C) and nu100 (100 C) -
+    ``library.fluid.mineral.MineralOil.nu_walther``, the one home of that law; rho: the
+    given density, else the model's ``fluid.rho0``. ``column``: T_oil (default), T_A, T_B,
+    T_dr, or ``high`` (the high-pressure port's). Without a ``temperature:`` block a model
+    parameter ``fluid.T`` is set from the rows' T_oil when they have one. Rows without the
+    temperature keep the netlist's value (noted)."""
+
+    def __init__(self, spec: dict, model, speed=()):
+        m = model
+        spec = dict(spec or {})
+        self.auto = not spec
+        if self.auto and "fluid.T" in m.param_names:
+            spec = {"param": "fluid.T"}
+        self.column = spec.get("column", "T_oil")
+
+        def index(key):
+            if not spec.get(key):
+                return None
+            try:
+                return m.param_index(spec[key])
+            except HydrospiceError as exc:
+                raise HydrospiceError(f"rig.temperature.{key}: {exc.message}") from None
+        self.param_i = index("param")
+        self.visc_i = index("viscosity")
+        self.nu40, self.nu100 = spec.get("nu40"), spec.get("nu100")
+        rho = spec.get("rho")
+        if rho is None and self.visc_i is not None and "fluid.rho0" in m.param_names:
+            rho = float(m.param_values[m.param_index("fluid.rho0")])
+        self.rho = rho
+        self.active = self.param_i is not None or self.visc_i is not None
+
+    def temperature(self, pt):
+        col = self.column
+        if col == "high":
+            col = "T_B" if pt.high_port == "B" else "T_A"
+        v = (pt.raw or {}).get(col)
+        return None if v is None or not math.isfinite(v) else float(v), col
+
+    def viscosity(self, T):
+        from types import SimpleNamespace
+        from hydrospice.library.fluid.mineral import MineralOil
+        nu = MineralOil.nu_walther(SimpleNamespace(nu40=self.nu40, nu100=self.nu100, T=T))
+        return float(nu) * float(self.rho)
+
+    def apply(self, p, pt) -> list:
+        """Write the point's temperature into ``p``; notes."""
+        if not self.active:
+            return []
+        T, col = self.temperature(pt)
+        if T is None:
+            return [] if self.auto else [f"{pt.file}:{pt.line}: no {col}: the netlist's "
+                                         "temperature / viscosity is used"]
+        if self.param_i is not None:
+            p[self.param_i] = T
+        if self.visc_i is not None:
+            p[self.visc_i] = self.viscosity(T)
+        return []
 
 
 @dataclass(frozen=True)
@@ -407,7 +597,10 @@ class WorkerRig(_Sim):
         self.out = OutputEvaluator.from_function(ca.Function.deserialize(d["out"]),
                                                  self.values, self.n + 1)
         self._polish = d["polish"]
+        self.ode_alone = bool(d.get("ode_alone", False))
+        self.values_z = dict(d.get("values_z", {}))
         self._integ = None
+        self._ode_integ = None
         self._alg = None
 
 
@@ -453,15 +646,20 @@ def init_worker(ref, payload=None):
         pass
     if payload is not None and isinstance(ref, RigRef) and ref.key not in _RIGS:
         _RIGS[ref.key] = WorkerRig(payload)
-    worker_rig(ref).integrator()
+    r = worker_rig(ref)
+    r.integrator()
+    if r.ode_alone:
+        r.integrator(full=False)
 
 
-def simulate_task(ref, p, T, xs0, zs0, t0, converge=False):
-    """The task sent to a worker: one point, one parameter vector."""
+def simulate_task(ref, p, T, xs0, zs0, t0, converge=False, full=None):
+    """The task sent to a worker: one point, one parameter vector (``converge``: to
+    periodic convergence; ``full``: see ``_Sim.simulate``)."""
     rig = worker_rig(ref)
     if converge:
-        return rig.simulate(p, T, xs0, zs0, t0, converge=True, tol=rig.spec.reference_tol)
-    return rig.simulate(p, T, xs0, zs0, t0)
+        return rig.simulate(p, T, xs0, zs0, t0, converge=True, tol=rig.spec.reference_tol,
+                            full=full)
+    return rig.simulate(p, T, xs0, zs0, t0, full=full)
 
 
 def cold_start(rig: CalRig, p):

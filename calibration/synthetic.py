@@ -18,14 +18,14 @@ from .measurements import Point, write_measurements
 
 
 def make_synthetic(map_spec, truth: dict, points, *, noise=0.002, seed=0, raw=False,
-                   p_low=1e5, rtol=1e-8, tol=1e-7, workers=1, set_=None):
+                   p_low=1e5, rtol=1e-8, tol=1e-7, workers=1, set_=None, jit=False):
     from hydrospice.analysis.maps import load_map_spec
     from .executors import make_executor
     from .problem import RigSpec
     from .rig import CalRig, cold_start, init_worker, register_rig, simulate_task
     ms = load_map_spec(map_spec)
     spec = RigSpec(ms.payload(), n_per_period=144, rtol=rtol, atol=rtol, reference_tol=tol,
-                   max_periods=60, fixed=dict(truth))
+                   max_periods=60, fixed=dict(truth), jit=bool(jit))
     rig = CalRig(spec)
     register_rig(rig)
     rng = np.random.default_rng(seed)
@@ -45,7 +45,15 @@ def make_synthetic(map_spec, truth: dict, points, *, noise=0.002, seed=0, raw=Fa
         futs = []
         for op in ops:
             xs, zs = cold_start(rig, op.p)
-            futs.append(ex.submit(simulate_task, rig.ref, op.p, op.T, xs, zs, 0.0, True))
+            # an ODE-alone model goes to periodic state with the ODE alone (cheap), then the
+            # whole DAE (IDAS) converges from there
+            futs.append(ex.submit(simulate_task, rig.ref, op.p, op.T, xs, zs, 0.0, True,
+                                  not rig.ode_alone))
+        if rig.ode_alone:
+            warm = [f.result() for f in futs]
+            futs = [ex.submit(simulate_task, rig.ref, op.p, op.T, w.xs_end, w.zs_end, w.t_end,
+                              True) if w.error is None else None for op, w in zip(ops, warm)]
+            futs = [f if f is not None else _done(w) for f, w in zip(futs, warm)]
         for mp, op, f in zip(mpts, ops, futs):
             tr = f.result()
             if tr.error:
@@ -66,6 +74,13 @@ def make_synthetic(map_spec, truth: dict, points, *, noise=0.002, seed=0, raw=Fa
             rows.append(row)
     V_g_max = rig.map.V_g(ops[0].p, ops[0].map_point) / max(ops[0].point.V_frac, 1e-300)
     return rows, V_g_max
+
+
+def _done(value):
+    import concurrent.futures as cf
+    f = cf.Future()
+    f.set_result(value)
+    return f
 
 
 def write_synthetic(path, map_spec, truth, points, *, noise=0.002, seed=0, raw=False,

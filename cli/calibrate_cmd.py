@@ -79,7 +79,8 @@ def summary_text(res) -> str:
     for st in res.stages:
         for j in st["jobs"][:8]:
             r = j.get("refined")
-            lines.append(f"  {j['name']}: GA objective {j['ga']['F']:.5g}" + (
+            start = "start objective" if st.get("refine_only") else "GA objective"
+            lines.append(f"  {j['name']}: {start} {j['ga']['F']:.5g}" + (
                 f", {r['method']} {r['F']:.5g} ({r['nfev']} evaluations"
                 f"{'' if r['improved'] else ', not better'})" if r else ""))
         if len(st["jobs"]) > 8:

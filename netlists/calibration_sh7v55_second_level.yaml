@@ -12,9 +12,13 @@
 # The model's structure (calibration/fastpath.py) classifies: the gaps are state parameters
 # (they act on eta_v), f_pi_cb and f_pi_sh enter only the pistons' mechanical equilibrium - an
 # algebraic block the fluid states never see (re-solved by Newton on stored trajectories) -
-# and C_d, f_roll are output-only. mode auto therefore decomposes: the gaps against eta_v
-# (full IDAS simulations, ~1 s per period), then the four frictions against eta_hm on the
-# stored trajectories (no integration).
+# and C_d, f_roll are output-only. mode auto therefore decomposes: the gaps against eta_v,
+# then the four frictions against eta_hm on the stored trajectories (no integration). The
+# fluid ODE sees no algebraic unknown, so the gap stage integrates it alone (CVODES; the
+# mechanics is not solved for eta_v) and the friction stage solves the mechanics by Newton
+# on the stored grids (rig.periodic.ode_alone: auto); every reported optimum is confirmed
+# by IDAS on the whole DAE. The 8-parameter, 36-point version of this problem is
+# bench/calibration_sh7v55.py (the issue's 5-minute target).
 #
 # The measurements are synthetic (made by this model with h_PC = 18 um, f_pi_cb = 0.09,
 # C_d = 1.4, f_roll = 0.7, the other values the unit's defaults, and 0.2 % noise). eta_v
@@ -24,7 +28,7 @@ description: second level, the seed's gaps and frictions on the full SH7V55 rig,
 
 rig:
   map: sh7v55_motor_rig_map.yaml
-  periodic: {n_per_period: 144, settle_periods: 1, rtol: 1.0e-6, atol: 1.0e-6, jit: false}
+  periodic: {n_per_period: 144, settle_periods: 0, rtol: 1.0e-6, atol: 1.0e-6, jit: true}
 
 measurements: ../tests/data/measurements_sh7v55_synthetic.csv
 points: {calibration: csv, validation: csv}

@@ -120,6 +120,29 @@ def _prune(d):
                     pass
 
 
+class _in_temp_dir:
+    """Run CasADi's JIT code generation in the temporary folder: some of the C sources it
+    writes (jit_tmp*.c) ignore the ``directory`` option and would land in the user's
+    working directory."""
+
+    def __enter__(self):
+        import os
+        import tempfile
+        self.cwd = os.getcwd()
+        os.chdir(tempfile.gettempdir())
+
+    def __exit__(self, *exc):
+        import os
+        os.chdir(self.cwd)
+
+
+def _build(name, solver, dae, t0, tout, opts):
+    if not opts.get("jit"):
+        return ca.integrator(name, solver, dae, t0, tout, opts)
+    with _in_temp_dir():
+        return ca.integrator(name, solver, dae, t0, tout, opts)
+
+
 def make_integrator(name, solver, dae, t0, tout, opts):
     """``casadi.integrator`` with a persistent on-disk cache of JIT-compiled integrators.
 
@@ -133,11 +156,11 @@ def make_integrator(name, solver, dae, t0, tout, opts):
     import os
     if not opts.get("jit"):
         CACHE_LOG.append("plain")
-        return ca.integrator(name, solver, dae, t0, tout, opts)
+        return _build(name, solver, dae, t0, tout, opts)
     d = cache_dir()
     if d is None:
         CACHE_LOG.append("compiled")
-        return ca.integrator(name, solver, dae, t0, tout, opts)
+        return _build(name, solver, dae, t0, tout, opts)
     key = integrator_key(solver, dae, t0, tout, opts)
     path = d / f"{name}-{key}.casadi"
 
@@ -164,7 +187,7 @@ def make_integrator(name, solver, dae, t0, tout, opts):
         F = load()                        # another process may have written it meanwhile
         if F is not None:
             return F
-        F = ca.integrator(name, solver, dae, t0, tout, opts)
+        F = _build(name, solver, dae, t0, tout, opts)
         CACHE_LOG.append("compiled")
         tmp = path.with_name(f"{path.name}.{os.getpid()}.part")
         try:

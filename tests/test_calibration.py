@@ -158,7 +158,12 @@ def second(pool, data):
 def test_second_level_recovers_gaps_and_friction_within_the_noise(second):
     r = second
     assert r.mode == "decomposed"
-    assert [s["free"] for s in r.stages] == [["h_PC", "h_CV"], ["T_c", "d"]]
+    # gaps against eta_v, frictions against eta_hm, then (the gaps also act on eta_hm: the
+    # structure says so) a joint least-squares refinement of all four
+    assert [s["free"] for s in r.stages] == [["h_PC", "h_CV"], ["T_c", "d"],
+                                             ["h_PC", "h_CV", "T_c", "d"]]
+    assert r.stages[2]["refine_only"] and r.stages[2]["jobs"][0]["refined"]["method"] == \
+        "nelder-mead"                                   # the problem's refine: method
     ident = r.summary["identifiability"][0]
     for si, (stage, names) in enumerate(zip(r.stages, (["h_PC", "h_CV"], ["T_c", "d"]))):
         sigma = NOISE * np.asarray(ident[si]["std_per_unit_noise"])   # spread the noise allows
@@ -238,6 +243,30 @@ def test_same_seed_same_result_on_any_executor(small, pool, data):
     assert c.stages[0]["jobs"][0]["history"][0] != a.stages[0]["jobs"][0]["history"][0]
 
 
+def test_dask_cluster_gives_the_same_result(small):
+    """--scheduler: the workers of a Dask LocalCluster receive the main process's model
+    (client.run) and give the in-process run's history to the last bit."""
+    distributed = pytest.importorskip("distributed", reason="dask[distributed] not installed")
+    prob, a = small
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        b = run_problem(load_problem(prob), out=prob.parent / "out_small_dask",
+                        scheduler=cluster.scheduler_address, progress=False)
+        # every Dask worker got the rig from the payload, none built the netlist
+        with distributed.Client(cluster.scheduler_address) as client:
+            kinds = client.run(_rig_kinds)
+    assert b.stats["executor"] == "dask" and b.stats["workers"] == 2
+    assert b.stats["simulated"] > 0
+    _same(a, b)
+    assert set(kinds.values()) == {("WorkerRig",)}
+
+
+def _rig_kinds():
+    from hydrospice.calibration import rig
+    return tuple(sorted({type(r).__name__ for k, r in rig._RIGS.items()
+                         if not k.startswith("spec-")}))
+
+
 def test_resume_after_kill_gives_the_uninterrupted_result(small, data):
     prob, a = small
     out = data[0] / "out_small_killed"
@@ -297,14 +326,27 @@ def test_first_level_per_point_sets_and_lookup_table(pool, data):
         optimizer="{population: 6, generations: 4, seed: 2}",
         points="{calibration: {n: [250, 1000]}, validation: {n: [750]}}"))
     r = run_problem(prob, out=d / "out_first", progress=False, executor_factory=pool)
-    assert len(r.tracks) == 2 and len(r.stages) == 2
+    assert len(r.tracks) == 2 and len(r.stages) == 3       # h_PC, T_c, joint refinement
     assert all(len(s["jobs"]) == 2 for s in r.stages)
     pts = {p["point"]: p for p in r.summary["points"]}
+    truth = {row["point"]: row for row in data[2]}
     for p in pts.values():
         if p["set"] == "calibration":                 # per-point fit: to the noise level
             assert p["err_eta_v_pct"] < 0.5 and p["err_eta_hm_pct"] < 0.5
+            # ... and the fitted model is as close to the noise-free truth as the noise
+            for e in ("eta_v", "eta_hm"):
+                true = truth[p["point"]][f"{e}_true"]
+                assert abs(p[f"{e}_sim"] - true) / true <= 3 * NOISE, (p["point"], e)
         else:                                         # interpolated parameters
             assert p["err_eta_v_pct"] < 1.0 and p["err_eta_hm_pct"] < 1.0
+    # per point: the parameters with their spread (final population, linearised per unit
+    # of noise: one residual per parameter, so no residual-based std)
+    for tr in r.tracks:
+        block = r.summary["parameters"][tr["name"]]
+        for name in ("h_PC", "T_c"):
+            assert block[name]["population_std"] >= 0 and "identifiable" in block[name]
+    for stages in r.summary["identifiability"]:
+        assert all(len(st["std_per_unit_noise"]) == len(st["parameters"]) for st in stages)
     lt = LookupTable.load(r.out / "lookup.csv")
     assert lt.names == ["h_PC", "T_c"] and len(lt.points) == 2
     for tr in r.tracks:

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SUBPACKAGES = ["ports", "components", "library", "solver", "cli", "netlists", "analysis"]
+SUBPACKAGES = ["ports", "components", "library", "solver", "cli", "netlists", "analysis", "calibration"]
 
 
 def test_editable_import_maps_folders():
