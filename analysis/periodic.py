@@ -69,26 +69,13 @@ class PeriodIntegrator:
     ``tau_grid``. ``run`` polishes the algebraic start values first (IDAS)."""
 
     def __init__(self, model, settings, tau_grid=(1.0,), extra_quad=None):
+        from hydrospice.solver.events import interval_dae
         from hydrospice.solver.integrate import _opts, make_integrator
         m = self.model = model
         quad = m.quad if extra_quad is None or not extra_quad.numel() else \
             ca.vertcat(m.quad, extra_quad)
         self.n_quad = int(quad.numel())
-        ta, dt = ca.SX.sym("t_a"), ca.SX.sym("dt")
-        tau = ca.SX.sym("tau")
-        P = ca.vertcat(m.p, ta, dt)
-        tt = ta + tau * dt
-
-        def sub(e):
-            return ca.substitute(e, m.t, tt) * dt
-
-        dae = {"x": m.xs, "p": P, "t": tau, "ode": sub(m.ode)}
-        if quad.numel():
-            dae["quad"] = sub(quad)
-        self.solver = "cvodes" if m.is_ode else "idas"
-        if not m.is_ode:
-            dae["z"] = m.zs
-            dae["alg"] = ca.substitute(m.alg, m.t, tt)
+        dae, self.solver = interval_dae(m, quad)
         opts = _opts(settings, None, dae=not m.is_ode)
         self.tau_grid = list(map(float, tau_grid))
         self._dae, self._opts = dae, dict(opts)

@@ -26,6 +26,28 @@ from hydrospice.ports.errors import SolverError
 from .integrate import _opts, capture_stderr
 
 
+def interval_dae(m, quad=None):
+    """The model's DAE on tau in [0, 1] for an interval [t_a, t_a + dt]: t = t_a + tau dt,
+    right-hand sides (ode, quadratures) times dt, the algebraic equations at t; t_a and dt
+    are two parameters after the model's. ``quad`` replaces the model's quadratures.
+    Returns (dae dict, "cvodes" or "idas")."""
+    quad = m.quad if quad is None else quad
+    ta, dt = ca.SX.sym("t_a"), ca.SX.sym("dt")
+    tau = ca.SX.sym("tau")
+    tt = ta + tau * dt
+
+    def sub(e):
+        return ca.substitute(e, m.t, tt) * dt
+
+    dae = {"x": m.xs, "p": ca.vertcat(m.p, ta, dt), "t": tau, "ode": sub(m.ode)}
+    if quad.numel():
+        dae["quad"] = sub(quad)
+    if not m.is_ode:
+        dae["z"] = m.zs
+        dae["alg"] = ca.substitute(m.alg, m.t, tt)
+    return dae, ("cvodes" if m.is_ode else "idas")
+
+
 class IntervalIntegrator:
     """One compiled integrator for any interval [t_a, t_a + dt]: time is mapped onto
     tau in [0, 1] (t = t_a + tau dt, right-hand side times dt; t_a and dt are two extra
@@ -34,21 +56,7 @@ class IntervalIntegrator:
 
     def __init__(self, model, settings, tau_grid=(1.0,)):
         m = self.model = model
-        ta, dt = ca.SX.sym("t_a"), ca.SX.sym("dt")
-        tau = ca.SX.sym("tau")
-        P = ca.vertcat(m.p, ta, dt)
-        tt = ta + tau * dt
-
-        def sub(e):
-            return ca.substitute(e, m.t, tt) * dt
-
-        dae = {"x": m.xs, "p": P, "t": tau, "ode": sub(m.ode)}
-        if m.quad.numel():
-            dae["quad"] = sub(m.quad)
-        self.solver = "cvodes" if m.is_ode else "idas"
-        if not m.is_ode:
-            dae["z"] = m.zs
-            dae["alg"] = ca.substitute(m.alg, m.t, tt)
+        dae, self.solver = interval_dae(m)
         opts = _opts(settings, None, dae=not m.is_ode)
         self.tau_grid = list(map(float, tau_grid))
         self.F = ca.integrator("Fint", self.solver, dae, 0.0, self.tau_grid, opts)
