@@ -105,6 +105,8 @@ parameters:
   F_pre: 330 N            # scaled (1000 N x k^2)
   k_sp: 5.75e+4 N/m       # scaled (1e5 N/m x k)
   h_ca: 3 mm              # scaled (5 mm x k = 2.9)
+  f_cb_vp: 0.0            # seed calibration unknown f_(cb-vp): mixed friction of the sealing
+                          #   face on the plate's axial force (0: the film alone, Eq. 32)
   # --- valve plate (fixed) --------------------------------------------------------------------
   L_vp: 57.5 mm           # = L_OM + L_cb
   t_vp: 9 mm              # scaled (15 mm x k = 8.6)
@@ -206,6 +208,7 @@ components:
     kidney_span: 160 deg    # the kidneys of the timing tables
     h_CV: $h_CV
     h_ca: $h_ca
+    f_cb_vp: $f_cb_vp
     m_cb: $m_cb
     F_pre: $F_pre
     k_sp: $k_sp

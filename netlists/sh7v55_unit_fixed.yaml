@@ -115,6 +115,8 @@ parameters:
   F_pre: 1000 N           # design: centre-pin spring preload (0.5-2 kN typical)
   k_sp: 1.0e+5 N/m        # design: centre-pin spring rate
   h_ca: 5 mm              # design: radial clearance block / casing (Eq. 33)
+  f_cb_vp: 0.0            # seed calibration unknown f_(cb-vp): mixed friction of the sealing
+                          #   face on the plate's axial force (0: the film alone, Eq. 32)
   # --- valve plate (seed section 6, fixed) ---------------------------------------------
   L_vp: 100 mm            # = L_OM + L_cb: the plate's contact point on z'
   t_vp: 15 mm             # design: plate thickness
@@ -217,6 +219,7 @@ components:
     kidney_span: 160 deg    # the kidneys of the timing tables
     h_CV: $h_CV
     h_ca: $h_ca
+    f_cb_vp: $f_cb_vp
     m_cb: $m_cb
     F_pre: $F_pre
     k_sp: $k_sp

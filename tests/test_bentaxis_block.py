@@ -354,6 +354,25 @@ def test_eq32_viscous_moment_against_quadrature():
     assert abs(res_flat["blk.M_cb_visc"][-1]) < abs(hand)      # the sphere adds area
 
 
+def test_mixed_friction_of_the_sealing_face():
+    """f_cb_vp (the seed's f_(cb-vp)): a Coulomb moment on the plate's axial force at the
+    middle of the sealing face, by hand; it adds to the viscous moment in the port moment,
+    the drive torque and the block's loss power (omega = 1500 rpm >> w_s: full sign)."""
+    f = (np.linspace(-400, 400, N_P), np.linspace(300, -200, N_P), 30.0)
+    base = run(rig(P_CH, f=f, block=dict(R_contact=0.05, F_pre=3000.0)))
+    res = run(rig(P_CH, f=f, block=dict(R_contact=0.05, F_pre=3000.0, f_cb_vp=0.02)))
+    F_z = res["blk.vp.f.z"]
+    M_hand = -0.02 * np.sqrt(F_z ** 2 + 1e-6) * (0.021 + 0.035) / 2 * np.tanh(W / 0.1)
+    assert np.allclose(res["blk.M_cb_fr"], M_hand, rtol=1e-12)
+    assert np.all(M_hand < -1.0)
+    assert np.allclose(res["blk.vp.t.z"], res["blk.M_cb_visc"] + M_hand, rtol=1e-12)
+    assert np.allclose(res["blk.drive.tau"] - base["blk.drive.tau"], -M_hand, rtol=1e-9)
+    assert np.allclose(res["blk.P_loss"] - base["blk.P_loss"], -M_hand * W, rtol=1e-9)
+    assert np.allclose(F_z, base["blk.vp.f.z"], rtol=1e-12)     # the statics are unchanged
+    rF, rM, big, _, _ = residuals(res)
+    assert np.abs(rF).max() < 1e-9 * big and np.abs(rM).max() < 1e-9 * big
+
+
 # ----------------------------------------------------------------------------- parameters
 def test_parameter_checks():
     with pytest.raises(ParameterError) as err:

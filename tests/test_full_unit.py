@@ -287,8 +287,8 @@ def power_terms(model, res, k=2):
     P["joint_sh_numpy"] = w.mean(-dot(A_t, w_sh))
     P["contact"] = w.mean(w(U + "block.P_contact"))
     # physical loss terms: bodies in the case oil and the plate film (Eq. 20, 32, 33)
-    P["L_bodies"] = w.mean(-(w(U + "block.M_cb_visc") + w(U + "block.M_cb_cl")
-                             + w(U + "pistons.M_cl").sum(0)) * om)
+    P["L_bodies"] = w.mean(-(w(U + "block.M_cb_visc") + w(U + "block.M_cb_fr")
+                             + w(U + "block.M_cb_cl") + w(U + "pistons.M_cl").sum(0)) * om)
     # piston contacts: bore (Eq. 17 shear + Eq. 19), ball joint (Eq. 18 against the socket)
     h, D = pval(model, U + "pistons.h_pi_cb"), pval(model, U + "pistons.D_pi")
     F_ann = -math.pi * ((D + h) ** 2 - D ** 2) / 4 * dp             # Eq. 17 pressure part
@@ -379,13 +379,13 @@ def test_power_balance_hydraulic_to_shaft(main):
 
 
 @pytest.mark.parametrize("case,overrides,beta_deg", [
-    ("motor, half displacement", {"unit.beta": "12.5 deg"}, 12.5),
+    ("motor, half displacement", {"unit.beta": "12.5 deg", "unit.f_cb_vp": 0.02}, 12.5),
     ("pump, full displacement", {"parameters.p_in": "1 bar", "parameters.p_out": "151 bar"},
      25.0)])
 def test_power_balance_in_other_operating_points(case, overrides, beta_deg):
-    """The same balance at half displacement (one override), where the plate's and the
-    block's moments about z' matter most (a plate reaction moment about z' would take ~15 %
-    of the power there), and as a pump (the rig's port pressures swapped: the dynamometer
+    """The same balance at half displacement (one override; with the sealing face's mixed
+    friction f_cb_vp on), where the plate's and the block's moments about z' matter most (a
+    plate reaction moment about z' would take ~15 % of the power there), and as a pump (the rig's port pressures swapped: the dynamometer
     drives, A delivers at 150 bar): power flows the other way through every term."""
     model = build(load_rig(overrides))
     res = run_revs(model, 3)

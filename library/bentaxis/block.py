@@ -75,6 +75,10 @@ and over the block's bridges in the kidney band where they face the plate's brid
 2 pi - 2 kidney_span, times the fraction of the band that is block surface); closed form of
 ``laws.gap_viscous_moment`` (``gap_shape``: spherical, or flat = the seed's r dr dtheta).
 Eq. 33: churning ``laws.block_churning_moment`` (D_cb, h_ca, L_cb). Viscosity at p_ca.
+Mixed friction of the sealing face (the seed's calibration unknown f_(cb-vp), section 7; the
+seed writes no law for it): a Coulomb moment on the plate's axial force at the middle of the
+face, M_cb_fr = -f_cb_vp |F_(vp-cb)z'| R_fr tanh(omega / w_s), R_fr = (R_1 + R_4)/2 unless
+given; it adds to Eq. 32's moment (default f_cb_vp = 0: the film alone).
 
 Equilibrium (Table 5) and the position of H_2 (appendix A.1), ``h2_assumption``
 -------------------------------------------------------------------------------
@@ -123,8 +127,9 @@ import casadi as ca
 from hydrospice.components import Component, Param, Var
 from hydrospice.library.laws import (R_unit_O_to_Oprime, piston_angles, annular_sector_area,
                                      annular_sector_centroid, block_churning_moment,
-                                     cross_rows, gap_viscous_moment, pitch_circle_points,
-                                     smooth_saturation, spherical_zone_lateral_J)
+                                     coulomb_friction, cross_rows, gap_viscous_moment,
+                                     pitch_circle_points, smooth_abs, smooth_saturation,
+                                     spherical_zone_lateral_J)
 from hydrospice.ports import FrameForce, Frame, Hydraulic, Rotary, SignalIn
 from hydrospice.ports.errors import ParameterError
 
@@ -225,6 +230,13 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                         "(no shear over it, Eq. 32)", min=0, max=math.pi)
     h_CV = Param("m", 20e-6, "block / valve-plate gap height (Eq. 32)", min=0)
     h_ca = Param("m", 5e-3, "radial clearance block / casing (Eq. 33)", min=0)
+    f_cb_vp = Param("1", 0.0, "mixed-friction coefficient block / valve plate (the seed's "
+                    "f_(cb-vp), section 7; 0: the film alone, Eq. 32)", min=0)
+    R_fr = Param("m", 0.0, "radius of the mixed friction on the sealing face (0: the middle "
+                 "of the face, (R_1 + R_4) / 2)", min=0)
+    w_s = Param("rad/s", 0.1, "angular-velocity scale of the smooth sign of the friction",
+                min=1e-9)
+    eps_N = Param("N", 1e-3, "smoothing of the normal force's magnitude", min=1e-12)
     # mass and pivot spring
     m_cb = Param("kg", 3.0, "mass of block and pivot", min=0)
     G_frac = Param("1", 0.5, "centre of mass at L_OM + G_frac L_cb on z'", min=0, max=1)
@@ -332,6 +344,12 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                   + gap_viscous_moment(mu, w, self.h_CV, self.R_3, self.R_4, 2 * math.pi, R_s)
                   + gap_viscous_moment(mu, w, self.h_CV, self.R_2, self.R_3, span_band, R_s))
         M_cl = block_churning_moment(mu, w, self.D_cb, self.h_ca, self.L_cb)
+        # mixed (metal-to-metal) friction of the sealing face, the seed's f_(cb-vp): on the
+        # plate's axial force, at the middle of the face (or R_fr); Coulomb, smooth sign
+        R_fr = ca.if_else(self.R_fr > 0, self.R_fr, (self.R_1 + self.R_4) / 2)
+        M_fr = coulomb_friction(self.f_cb_vp, smooth_abs(self.vp.f[2], self.eps_N) * R_fr, w,
+                                self.w_s)
+        M_visc_fr = M_visc + M_fr
         # ---------------------------------------------------------------- equilibrium A1-A2
         F_sp = self.F_pre + self.k_sp * self.dx_sp
         m.eq(self.O.f[2], F_sp, "pivot_spring")
@@ -364,7 +382,7 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         r_lat = ca.horzcat(0, 0, z_R)
         transport = (cross_rows(H2 - self.vp.r, ca.horzcat(0, 0, F_vp[2]))
                      + cross_rows(r_lat - self.vp.r, ca.horzcat(F_vp[0], F_vp[1], 0)))
-        m.eq(self.vp.t, transport + ca.horzcat(0, 0, M_visc), "vp_moment")
+        m.eq(self.vp.t, transport + ca.horzcat(0, 0, M_visc_fr), "vp_moment")
         m.eq(F_E + F_vp + ca.horzcat(F_sh[0], F_sh[1], 0), 0, "A1")
         tau_drive = self.drive.tau
         M_sum = (M_E + cross_rows(self.vp.r, F_vp) + self.vp.t
@@ -395,8 +413,9 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         m.output("r_H2", ca.sqrt(hx * hx + hy * hy), "m", "radius of H_2")
         m.output("M_cb_visc", M_visc, "N*m", "Eq. 32 (on the block, z')")
         m.output("M_cb_cl", M_cl, "N*m", "Eq. 33 (on the block, z')")
-        m.output("P_loss", -(M_visc + M_cl) * w, "W", "power of the block's losses")
-        m.output("M_cb_sync", tau_drive + M_visc + M_cl, "N*m",
+        m.output("M_cb_fr", M_fr, "N*m", "mixed friction of the sealing face (f_cb_vp, z')")
+        m.output("P_loss", -(M_visc_fr + M_cl) * w, "W", "power of the block's losses")
+        m.output("M_cb_sync", tau_drive + M_visc_fr + M_cl, "N*m",
                  "synchronising part of the drive torque, -sum (OB_i x F_pi_cb,i)_z'")
         m.output("P_contact", M_pi[2] * w, "W",
                  "power of the pistons' contact forces on the block (returned by the drive)")
