@@ -14,9 +14,8 @@ displacements of the full hydro-mechanical SH7V55-like motor rig in under 5 minu
    (only valid while the model is unchanged: regenerate after any model change).
 2. The calibration (timed): ``hydrospice calibrate PROBLEM.yaml --workers N --quiet`` in a
    subprocess, exactly what a user runs - 8 free parameters: the gaps h_PC, h_CV, h_SJ, the
-   frictions f_pi_cb, f_pi_sh, C_d, f_roll of the seed, and the bearings' sliding friction
-   mu_sl in place of the seed's f_cb_vp (this model's block / valve-plate contact is viscous
-   only, Eq. 32: it has no such coefficient). mode auto decomposes (gaps against eta_v, the
+   frictions f_cb_vp (block / valve plate, the sealing face's mixed friction), f_pi_cb,
+   f_pi_sh, C_d, f_roll: the seed's eight. mode auto decomposes (gaps against eta_v, the
    ODE integrated alone; frictions against eta_hm on the stored trajectories, Newton
    re-solve of the mechanics; then - the gaps also act on eta_hm - a joint least-squares
    refinement of all 8), GA + least squares per stage, every optimum confirmed by full IDAS
@@ -46,7 +45,7 @@ MAP = ROOT / "netlists" / "sh7v55_motor_rig_map.yaml"
 TRUTH = {"unit.pgap.h_PC": "18 um", "unit.pistons.h_pi_cb": "18 um",
          "unit.gap_A.h_CV": "13 um", "unit.gap_B.h_CV": "13 um", "unit.block.h_CV": "13 um",
          "unit.bjgap.h_SJ": "8 um", "unit.pistons.f_pi_cb": 0.09, "unit.pistons.f_pi_sh": 0.06,
-         "unit.pistons.C_d": 1.4, "unit.shaft.f_roll": 0.7, "unit.shaft.mu_sl": 0.004}
+         "unit.pistons.C_d": 1.4, "unit.shaft.f_roll": 0.7, "unit.block.f_cb_vp": 0.01}
 PARAMS = {
     "h_PC": ("[unit.pgap.h_PC, unit.pistons.h_pi_cb]", "seed"),
     "h_CV": ("[unit.gap_A.h_CV, unit.gap_B.h_CV, unit.block.h_CV]", "seed"),
@@ -55,7 +54,7 @@ PARAMS = {
     "f_pi_sh": ("unit.pistons.f_pi_sh", "seed"),
     "C_d": ("unit.pistons.C_d", "seed"),
     "f_roll": ("unit.shaft.f_roll", "seed"),
-    "mu_sl": ("unit.shaft.mu_sl", "[0.0005, 0.02]"),
+    "f_cb_vp": ("unit.block.f_cb_vp", "seed"),
 }
 CAL = [(n, dp, x) for n in (500, 1000, 1500) for dp in (50, 150, 225)
        for x in (0.25, 0.5, 0.75, 1.0)]

@@ -4,8 +4,9 @@
 #
 #   hydrospice calibrate netlists/calibration_sh7v55_second_level.yaml
 #
-# 7 of the seed's 8 parameters: this model's block / valve-plate contact is viscous only
-# (Eq. 32 through h_CV), so there is no f_cb_vp. One gap height writes every model parameter
+# 6 of the seed's 8 parameters (h_SJ fixed, see below; f_cb_vp, the block's sealing-face
+# mixed friction unit.block.f_cb_vp, is 0 in these data: bench/calibration_sh7v55.py frees
+# all 8). One gap height writes every model parameter
 # it appears in (h_PC: the leakage and the viscous force of Eq. 17; h_CV: both kidneys'
 # leakage and the block's viscous moment).
 #
