@@ -173,11 +173,13 @@ class AlgebraicSolver:
             if shutil.which("gcc"):
                 zz = ca.MX.sym("z", g.size1_in(0))
                 pp = ca.MX.sym("q", g.size1_in(1))
+                from hydrospice.solver.integrate import _in_temp_dir
                 try:
-                    self.fast = ca.Function("rf_cal_jit", [zz, pp], [fast(zz, pp)], {
-                        "jit": True, "compiler": "shell",
-                        "jit_options": {"flags": ["-O2"], "verbose": False,
-                                        "directory": tempfile.gettempdir() + "/"}})
+                    with _in_temp_dir():
+                        self.fast = ca.Function("rf_cal_jit", [zz, pp], [fast(zz, pp)], {
+                            "jit": True, "compiler": "shell",
+                            "jit_options": {"flags": ["-O2"], "verbose": False,
+                                            "directory": tempfile.gettempdir() + "/"}})
                 except RuntimeError:            # pragma: no cover - no working compiler
                     self.fast = fast
         self._maps = {}

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from hydrospice.ports.errors import SolverError
-from .integrate import _opts, capture_stderr
+from .integrate import _opts, capture_stderr, make_integrator
 
 
 def interval_dae(m, quad=None):
@@ -59,7 +59,7 @@ class IntervalIntegrator:
         dae, self.solver = interval_dae(m)
         opts = _opts(settings, None, dae=not m.is_ode)
         self.tau_grid = list(map(float, tau_grid))
-        self.F = ca.integrator("Fint", self.solver, dae, 0.0, self.tau_grid, opts)
+        self.F = make_integrator("Fint", self.solver, dae, 0.0, self.tau_grid, opts)
 
     def run(self, ta, tb, xs, zs, p):
         """Integrate from ta to tb; returns (X, Z, Q) at the tau grid (columns)."""

@@ -121,9 +121,9 @@ def _prune(d):
 
 
 class _in_temp_dir:
-    """Run CasADi's JIT code generation in the temporary folder: some of the C sources it
-    writes (jit_tmp*.c) ignore the ``directory`` option and would land in the user's
-    working directory."""
+    """Run CasADi's JIT code generation (and the loading of saved JIT functions) in the
+    temporary folder: some of the C sources it writes (jit_tmp*.c) ignore the ``directory``
+    option and would land in the user's working directory."""
 
     def __enter__(self):
         import os
@@ -167,7 +167,8 @@ def make_integrator(name, solver, dae, t0, tout, opts):
     def load():
         if path.is_file():
             try:
-                F = ca.Function.load(str(path))
+                with _in_temp_dir():      # loading an embedded binary writes its source
+                    F = ca.Function.load(str(path))
                 CACHE_LOG.append("loaded")
                 return F
             except Exception:          # a file of another CasADi build, or damaged
@@ -191,7 +192,8 @@ def make_integrator(name, solver, dae, t0, tout, opts):
         CACHE_LOG.append("compiled")
         tmp = path.with_name(f"{path.name}.{os.getpid()}.part")
         try:
-            F.save(str(tmp))
+            with _in_temp_dir():
+                F.save(str(tmp))
             os.replace(tmp, path)
             _prune(d)
         except Exception:                 # a full disk: the run goes on without caching

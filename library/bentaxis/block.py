@@ -198,7 +198,8 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
     gap_shape = Param("1", "spherical", "Eq. 32 area element: spherical | flat",
                       structural=True, choices=("spherical", "flat"))
 
-    B = FrameForce("O'", "n_p", doc="piston / bore contacts B_i (r defined here)")
+    B = FrameForce("O'", "n_p", doc="piston / bore contacts B_i (r x', y' defined here: the "
+                   "bore axes; z' by the pistons)")
     O = FrameForce("O'", doc="central pivot at O (r from the shaft); f = F_sh_cb")
     vp = Frame("O'", doc="valve-plate contact (r from the plate); f = F_vp_cb, t = moment")
     ch = Hydraulic("n_p", doc="chamber pressures (no flow)")

@@ -154,7 +154,8 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
     (block), Eq. 11-24 per piston, vectorised. See the module docstring."""
     n_p = Param("1", 7, "number of pistons", structural=True, min=1)
     A = Frame("O'", "n_p", doc="ball joints A_i (r from the shaft); f = F_(sh-pi), t = Eq. 18")
-    B = FrameForce("O'", "n_p", doc="bore contacts B_i (r from the block); f = F_(cb-pi)")
+    B = FrameForce("O'", "n_p", doc="head centres B_i (r x', y' from the block: the bore "
+                   "axes; z' from here); f = F_(cb-pi)")
     ch = Hydraulic("n_p", doc="chamber pressures p_ch,i (sensing: no flow)")
     case = Hydraulic(doc="case pressure p_ca (sensing: no flow)")
     drive = Rotary(doc="shaft speed node: theta, omega; tau = churning (Eq. 20)")
