@@ -125,7 +125,7 @@ class PeriodIntegrator:
 
     def run(self, ta, tb, xs, zs, p):
         """Integrate from ta to tb; returns (X, Z, Q) at the tau grid (columns)."""
-        from hydrospice.solver.integrate import capture_stderr
+        from hydrospice.solver.events import call_interval
         args = {"x0": xs, "p": np.concatenate([p, [ta, tb - ta]])}
         F = self.F
         if not self.model.is_ode:
@@ -134,18 +134,7 @@ class PeriodIntegrator:
                 F = self.F_ic
         self.last = F
         self.z_start = args.get("z0")           # the algebraic values the run started from
-        with capture_stderr():
-            try:
-                r = F(**args)
-            except RuntimeError as exc:
-                raise SolverError(f"{self.model.flat.circuit.name}: integration failed between "
-                                  f"t = {ta:.6g} and {tb:.6g} s ({str(exc).splitlines()[-1]})") \
-                    from None
-        n = len(self.tau_grid)
-        X = np.array(r["xf"]).reshape(-1, n)
-        Z = np.array(r["zf"]).reshape(-1, n) if not self.model.is_ode else np.zeros((0, n))
-        Q = np.array(r["qf"]).reshape(-1, n) if self.n_quad else np.zeros((0, n))
-        return X, Z, Q
+        return call_interval(F, self.model, ta, tb, args, len(self.tau_grid), self.n_quad)
 
     def steps(self) -> int:
         try:

@@ -48,6 +48,23 @@ def interval_dae(m, quad=None):
     return dae, ("cvodes" if m.is_ode else "idas")
 
 
+def call_interval(F, m, ta, tb, args, n, n_quad):
+    """Call an interval integrator (``interval_dae``) with ``args``; (X, Z, Q) with one
+    column per output point (n of them); a failure becomes a SolverError naming the
+    interval."""
+    with capture_stderr():
+        try:
+            r = F(**args)
+        except RuntimeError as exc:
+            raise SolverError(f"{m.flat.circuit.name}: integration failed between "
+                              f"t = {ta:.6g} and {tb:.6g} s ({str(exc).splitlines()[-1]})") \
+                from None
+    X = np.array(r["xf"]).reshape(-1, n)
+    Z = np.array(r["zf"]).reshape(-1, n) if not m.is_ode else np.zeros((0, n))
+    Q = np.array(r["qf"]).reshape(-1, n) if n_quad else np.zeros((0, n))
+    return X, Z, Q
+
+
 class IntervalIntegrator:
     """One compiled integrator for any interval [t_a, t_a + dt]: time is mapped onto
     tau in [0, 1] (t = t_a + tau dt, right-hand side times dt; t_a and dt are two extra
@@ -66,18 +83,8 @@ class IntervalIntegrator:
         args = {"x0": xs, "p": np.concatenate([p, [ta, tb - ta]])}
         if not self.model.is_ode:
             args["z0"] = zs
-        with capture_stderr():
-            try:
-                r = self.F(**args)
-            except RuntimeError as exc:
-                raise SolverError(f"{self.model.flat.circuit.name}: integration failed between "
-                                  f"t = {ta:.6g} and {tb:.6g} s ({str(exc).splitlines()[-1]})") \
-                    from None
-        n = len(self.tau_grid)
-        X = np.array(r["xf"]).reshape(-1, n)
-        Z = np.array(r["zf"]).reshape(-1, n) if not self.model.is_ode else np.zeros((0, n))
-        Q = np.array(r["qf"]).reshape(-1, n) if self.model.quad.numel() else np.zeros((0, n))
-        return X, Z, Q
+        return call_interval(self.F, self.model, ta, tb, args, len(self.tau_grid),
+                             int(self.model.quad.numel()))
 
     def step(self, ta, tb, xs, zs, p):
         """Integrate from ta to tb; the state, algebraic values and quadratures at tb."""

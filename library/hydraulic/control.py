@@ -23,7 +23,7 @@ from hydrospice.library.laws import orifice_mass_flow, smooth_ramp
 from hydrospice.ports import Hydraulic, SignalIn, SignalOut
 from hydrospice.ports.errors import ParameterError
 
-from ._common import volumetric
+from ._common import orifice_branch, volumetric
 
 
 class PressureSensor(Component, type_name="hydraulic.PressureSensor"):
@@ -48,13 +48,7 @@ class VariableOrifice(Component, type_name="hydraulic.VariableOrifice"):
 
     def equations(self, m):
         A = self.A_leak + self.A_max * smooth_ramp(self.u.u)
-        mdot = orifice_mass_flow(self.fluid, self.a.p, self.b.p, A, self.Cq_max,
-                                 self.lambda_crit)
-        m.eq(self.a.m, mdot, "flow")
-        m.eq(self.a.m + self.b.m, 0, "mass")
-        m.output("A", A, "m^2", "opening area")
-        m.output("Q", volumetric(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
-                 "volumetric flow a -> b")
+        orifice_branch(m, self, A)
 
 
 class ControlValve3Way(Component, type_name="hydraulic.ControlValve3Way"):

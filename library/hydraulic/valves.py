@@ -49,12 +49,12 @@ chatters, c >= 200 N s/m settles (default 300).
 import math
 
 from hydrospice.components import Component, Param, Var
-from hydrospice.library.laws import (end_stop_force, orifice_mass_flow, poppet_flow_area,
+from hydrospice.library.laws import (end_stop_force, poppet_flow_area,
                                      pressure_opening_area, smooth_pos)
 from hydrospice.ports import Hydraulic
 from hydrospice.ports.errors import ParameterError
 
-from ._common import volumetric
+from ._common import orifice_branch
 
 
 class _PressureOpenedValve(Component):
@@ -76,13 +76,7 @@ class _PressureOpenedValve(Component):
     def equations(self, m):
         dp = self.a.p - self.b.p
         A = pressure_opening_area(dp, self.p_crack, self.dp_band, self.A_max, self.A_leak)
-        mdot = orifice_mass_flow(self.fluid, self.a.p, self.b.p, A, self.Cq_max,
-                                 self.lambda_crit)
-        m.eq(self.a.m, mdot, "flow")
-        m.eq(self.a.m + self.b.m, 0, "mass")
-        m.output("A", A, "m^2", "opening area")
-        m.output("Q", volumetric(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
-                 "volumetric flow a -> b")
+        orifice_branch(m, self, A)
 
 
 class ReliefValve(_PressureOpenedValve, type_name="hydraulic.ReliefValve"):
@@ -139,11 +133,5 @@ class ReliefValveDynamic(Component, type_name="hydraulic.ReliefValveDynamic"):
         m.eq(self.M * m.der(self.v), dp * A_seat - F0 - self.k * self.x - self.c * self.v
              + F_stop, "motion")
         A = self.area()
-        mdot = orifice_mass_flow(self.fluid, self.a.p, self.b.p, A, self.Cq_max,
-                                 self.lambda_crit)
-        m.eq(self.a.m, mdot, "flow")
-        m.eq(self.a.m + self.b.m, 0, "mass")
-        m.output("A", A, "m^2", "flow area")
+        orifice_branch(m, self, A, "flow area")
         m.output("F_stop", F_stop, "N", "end-stop force on the poppet (+ opening)")
-        m.output("Q", volumetric(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
-                 "volumetric flow a -> b")
