@@ -26,12 +26,17 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+import hydrospice.library  # noqa: F401  (registers the library, its effects among them)
+from hydrospice.components import REGISTRY
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.solver.circuit import Mark
+from hydrospice.solver.netlist import _import_plugin
 
 
 @dataclass
@@ -74,11 +79,6 @@ class Candidate:
         if not 1 <= len(self.params) <= 2:
             raise HydrospiceError(f"candidate {self.key}: one or two free parameters, got "
                                   f"{len(self.params)}")
-
-    @property
-    def name(self):
-        """Component name used when the candidate is added to a rig."""
-        return "fx_" + self.key
 
 
 # ------------------------------------------------------------------ geometry from the rig
@@ -217,16 +217,7 @@ BUILTIN = [
 def import_plugin(path) -> object:
     """Import a user's Python file once (shared with the netlist loader's plugin cache)."""
     path = Path(path).expanduser().resolve()
-    try:
-        from hydrospice.solver.netlist import _import_plugin
-        from hydrospice.solver.circuit import Mark
-        return _import_plugin(path, str(path), Mark(str(path)))
-    except ImportError:  # pragma: no cover - loader without the helper
-        import importlib.util
-        spec = importlib.util.spec_from_file_location(f"hydrospice_plugin_{path.stem}", path)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        return mod
+    return _import_plugin(path, str(path), Mark(str(path)))
 
 
 def discover_plugins(files=()) -> list:
@@ -242,7 +233,6 @@ def discover_plugins(files=()) -> list:
             import_plugin(f)
             found.append(str(f))
     try:
-        from importlib.metadata import entry_points
         for ep in entry_points(group="hydrospice.plugins"):
             ep.load()
             found.append(f"entry point {ep.name}")
@@ -254,8 +244,6 @@ def discover_plugins(files=()) -> list:
 def catalog(keys=None, plugins=()) -> list[Candidate]:
     """The built-in candidates plus every registered component type that declares a
     ``candidate`` attribute (plugins). ``keys``: only these (by key), in the catalog's order."""
-    import hydrospice.library  # noqa: F401
-    from hydrospice.components import REGISTRY
     discover_plugins(plugins)
     cands = list(BUILTIN)
     have = {c.key for c in cands}

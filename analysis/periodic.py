@@ -61,6 +61,8 @@ class PeriodicResult:
     wall: float = 0.0                    # seconds in run()
     steps: int = 0                       # integrator steps, all periods
     settle: float = 0.0                  # fraction of a period integrated before them
+    trajectory: tuple | None = None      # (t, X, Z) of the last period: outputs re-evaluated
+    #                                      on it for parameters that change no state
 
 
 class PeriodIntegrator:
@@ -283,6 +285,7 @@ class PeriodicRunner:
                     break
             prev = avg
         vals = {o: V[vnames.index(o)] for o in vnames}
+        traj = (t, X, Z)
         if j:
             n = self.n
             xs = X[:, n - j]
@@ -294,4 +297,4 @@ class PeriodicRunner:
         if not m.is_ode and len(m.z):
             zs = self.integ.consistent_z(t_a, xs, zs, p)      # a consistent warm start
         return PeriodicResult(converged, k, history[-1], t, vals, xs, zs, t_a, history,
-                              _time.perf_counter() - tic, steps, dT / period)
+                              _time.perf_counter() - tic, steps, dT / period, traj)

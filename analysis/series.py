@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import csv
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +34,11 @@ import numpy as np
 import pandas as pd
 
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.ports.units import parse_quantity
+
+from .csvtable import cell_value, column_unit, header_columns, make_unit, read_table, suggest
+from .periodic import PeriodicRunner
+from .report import _plt, _save
 
 #: channel -> (SI unit, default unit in the file, display unit, factor SI -> display, meaning)
 SERIES_CHANNELS = {
@@ -48,6 +52,9 @@ SERIES_CHANNELS = {
     "Q_HP": ("m^3/s", "L/min", "L/min", 6e4, "flow at the high-pressure port"),
     "Q_LP": ("m^3/s", "L/min", "L/min", 6e4, "flow at the low-pressure port"),
 }
+#: the abscissa columns: name -> (unit of the values read, default unit, meaning)
+_ABSCISSA = {"angle": ("deg", "deg", "the shaft angle"), "t": ("s", "s", "time")}
+_KNOWN = ["point", *_ABSCISSA, *SERIES_CHANNELS]
 _ALIASES = {"torque": "M", "m_shaft": "M", "theta": "angle", "phi": "angle",
             "shaft_angle": "angle", "time": "t", "id": "point"}
 #: a series needs this many good samples (over its revolution)
@@ -81,102 +88,63 @@ class SeriesSet:
         return len(self.series)
 
 
-def _unit(header_cell, name, unit_text, file, line):
-    from hydrospice.ports.units import Q_, ureg
-    si = {"angle": "deg", "t": "s"}.get(name) or SERIES_CHANNELS[name][0]
-    default = {"angle": "deg", "t": "s"}.get(name) or SERIES_CHANNELS[name][1]
-    u = (unit_text or "").strip() or default
-    try:
-        q = Q_(1.0, ureg.Unit(u))
-    except Exception as exc:
-        raise SeriesError(f"column {header_cell!r}: unknown unit {u!r} ({type(exc).__name__})",
-                          file=file, line=line) from None
-    exp = ureg.Unit("radian" if si == "deg" else si)
-    if not q.is_compatible_with(exp):
-        what = "the shaft angle" if name == "angle" else "time" if name == "t" else \
-            SERIES_CHANNELS[name][4]
-        raise SeriesError(f"column {header_cell!r}: unit {u!r} has dimension "
-                          f"{q.dimensionality}, expected {si} ({Q_(1, exp).dimensionality}) "
-                          f"for {what}", file=file, line=line)
-    target = ureg.Unit("degree" if si == "deg" else si)
-    return float(Q_(1.0, ureg.Unit(u)).to(target).magnitude)
-
-
-_HEAD = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
-_NUM = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
-
-
 def read_series(path, meas=None) -> SeriesSet:
     """Read and validate a time-series file (docs/measurements.md). ``meas``: the
-    operating points (``analysis.compare.Measurements``) whose names the ``point`` column
-    refers to, and whose speeds convert ``t [s]`` to angles."""
-    path = Path(path)
-    file = str(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise SeriesError(f"cannot read the time-series file ({e.strerror})", file=file) \
-            from None
-    lines = text.splitlines()
-    meta, header_line, rows = {}, None, []
-    for i, ln in enumerate(lines, 1):
-        s = ln.strip()
-        if not s:
-            continue
-        if s.startswith("#"):
-            if header_line is None:
-                m = re.match(r"#\s*([A-Za-z_][\w.]*)\s*:\s*(.*)$", s)
-                if m:
-                    meta[m[1].strip()] = m[2].strip()
-            continue
-        if header_line is None:
-            header_line = i
-            delim = ";" if ("," not in ln and ";" in ln) else ","
-            header = next(csv.reader([ln], delimiter=delim))
-        else:
-            rows.append((i, next(csv.reader([ln], delimiter=delim))))
-    if header_line is None:
-        raise SeriesError("no header line (point, angle [deg], channels ...)", file=file)
-    cols = {}
-    for j, cell in enumerate(header):
-        m = _HEAD.match(cell)
-        if not m:
-            raise SeriesError(f"column {cell!r}: expected 'name' or 'name [unit]'", file=file,
-                              line=header_line)
-        name = m[1].strip()
-        key = _ALIASES.get(name.lower(), name)
-        key = {k.lower(): k for k in list(SERIES_CHANNELS) + ["point", "angle", "t"]}.get(
-            key.lower(), key)
-        if key not in SERIES_CHANNELS and key not in ("point", "angle", "t"):
-            import difflib
-            close = difflib.get_close_matches(name, list(SERIES_CHANNELS) + list(_ALIASES) +
-                                              ["point", "angle"], n=2, cutoff=0.5)
-            raise SeriesError(f"column {cell!r}: unknown column" +
-                              (f"; did you mean {', '.join(close)}?" if close else
-                               f" (known: point, angle, t, {', '.join(SERIES_CHANNELS)})"),
-                              file=file, line=header_line)
-        if key in cols:
-            raise SeriesError(f"column {cell!r}: {key} given twice", file=file,
-                              line=header_line)
-        factor = None if key == "point" else _unit(cell, key, m[2], file, header_line)
-        cols[key] = (j, factor, cell)
-    if "point" not in cols:
-        raise SeriesError("no 'point' column (the operating point's name in the points file)",
-                          file=file, line=header_line)
-    if ("angle" in cols) == ("t" in cols):
-        raise SeriesError("give exactly one of 'angle [deg]' and 't [s]'", file=file,
-                          line=header_line)
-    chans = [c for c in SERIES_CHANNELS if c in cols]
-    if not chans:
-        raise SeriesError(f"no channel column ({', '.join(SERIES_CHANNELS)})", file=file,
-                          line=header_line)
+    operating points (``analysis.measurements.Measurements``) whose names the ``point``
+    column refers to, and whose speeds convert ``t [s]`` to angles."""
+    table = read_table(path, SeriesError, "time-series file",
+                       expect="point, angle [deg], channels ...")
+    cols = _series_columns(table)
+    meta = {k: v for k, (v, _) in table.metadata.items()}
     offset = 0.0
     if "angle_offset" in meta:
-        from hydrospice.ports.units import parse_quantity
         try:
             offset = math.degrees(parse_quantity(meta["angle_offset"], "rad"))
         except HydrospiceError as e:
-            raise SeriesError(f"angle_offset: {e.message}", file=file) from None
+            raise SeriesError(f"angle_offset: {e.message}", file=table.file,
+                              line=table.metadata["angle_offset"][1]) from None
+    rejected: list = []
+    buf = _samples(table, cols, meas, offset, rejected)
+    series = _series_of(table.file, buf, rejected)
+    if not series:
+        raise SeriesError("no usable series" + (f" ({rejected[0]})" if rejected else ""),
+                          file=table.file)
+    return SeriesSet(table.file, series, rejected, meta)
+
+
+def _series_columns(table) -> dict:
+    """name -> (cell index, Unit or None, header cell) of a series file's header."""
+    file, line = table.file, table.header_line
+    cols = {}
+    for c in header_columns(table, _KNOWN, _ALIASES, SeriesError):
+        if not c.known:
+            close = suggest(c.name, _KNOWN, _ALIASES, n=2, cutoff=0.5)
+            raise SeriesError(f"column {c.cell!r}: unknown column" +
+                              (f"; did you mean {', '.join(close)}?" if close else
+                               f" (known: {', '.join(_KNOWN)})"), file=file, line=line)
+        if c.name == "point":
+            cols["point"] = (c.index, None, c.cell)
+            continue
+        target, default, what = _ABSCISSA.get(c.name) or (
+            SERIES_CHANNELS[c.name][0], SERIES_CHANNELS[c.name][1], SERIES_CHANNELS[c.name][4])
+        cols[c.name] = (c.index, column_unit(c, target, default, what, SeriesError, file, line),
+                        c.cell)
+    if "point" not in cols:
+        raise SeriesError("no 'point' column (the operating point's name in the points file)",
+                          file=file, line=line)
+    if ("angle" in cols) == ("t" in cols):
+        raise SeriesError("give exactly one of 'angle [deg]' and 't [s]'", file=file,
+                          line=line)
+    if not any(c in cols for c in SERIES_CHANNELS):
+        raise SeriesError(f"no channel column ({', '.join(SERIES_CHANNELS)})", file=file,
+                          line=line)
+    return cols
+
+
+def _samples(table, cols, meas, offset, rejected) -> dict:
+    """(point, channel) -> [(angle deg, value SI, line)] of the good samples; one message per
+    bad row or sample in ``rejected``."""
+    file, width = table.file, len(table.header)
     speeds, known = {}, None
     if meas is not None:
         d = meas.data
@@ -184,45 +152,45 @@ def read_series(path, meas=None) -> SeriesSet:
             pd.Series([f"line{int(r)}" for r in d["row"]])
         known = list(names)
         speeds = {n: float(w) for n, w in zip(names, d["w"])}
-    rejected = []
+    chans = [c for c in SERIES_CHANNELS if c in cols]
+    xkey = "angle" if "angle" in cols else "t"
     buf: dict = {}
-    for ln, cells in rows:
-        if len(cells) < len(header):
-            rejected.append(f"{path.name}:{ln}: the row has {len(cells)} fields, the header "
-                            f"{len(header)}; row excluded")
+    for ln, cells in table.rows:
+        if len(cells) < width:
+            rejected.append(f"{file}:{ln}: the row has {len(cells)} fields, the header "
+                            f"{width}; row excluded")
             continue
         pt = cells[cols["point"][0]].strip()
         if not pt:
-            rejected.append(f"{path.name}:{ln}: point: missing value; row excluded")
+            rejected.append(f"{file}:{ln}: point: missing value; row excluded")
             continue
         if known is not None and pt not in speeds:
-            rejected.append(f"{path.name}:{ln}: point: unknown point {pt!r} (points of "
+            rejected.append(f"{file}:{ln}: point: unknown point {pt!r} (points of "
                             f"{Path(meas.source).name}: {', '.join(known[:8])}"
                             f"{', ...' if len(known) > 8 else ''}); row excluded")
             continue
-        xkey = "angle" if "angle" in cols else "t"
-        xs = cells[cols[xkey][0]].strip()
-        if not _NUM.match(xs):
-            rejected.append(f"{path.name}:{ln}: {xkey}: "
-                            f"{'missing value' if not xs else f'not a number ({xs!r})'}; "
-                            "row excluded")
+        x, why = cell_value(cells[cols[xkey][0]], cols[xkey][1])
+        if why:
+            rejected.append(f"{file}:{ln}: {xkey}: {why}; row excluded")
             continue
-        x = float(xs) * cols[xkey][1]
         if xkey == "t":
             if pt not in speeds:
-                rejected.append(f"{path.name}:{ln}: t: a time needs the point's speed (give "
-                                "the points file); row excluded")
+                rejected.append(f"{file}:{ln}: t: a time needs the point's speed (give the "
+                                "points file); row excluded")
                 continue
             x = math.degrees(abs(speeds[pt]) * x)
         for c in chans:
-            s = cells[cols[c][0]].strip()
-            if not _NUM.match(s):
-                rejected.append(f"{path.name}:{ln}: {c}: "
-                                f"{'missing value' if not s else f'not a number ({s!r})'}"
-                                "; sample excluded")
+            v, why = cell_value(cells[cols[c][0]], cols[c][1])
+            if why:
+                rejected.append(f"{file}:{ln}: {c}: {why}; sample excluded")
                 continue
-            buf.setdefault((pt, c), []).append(((x + offset) % 360.0,
-                                                float(s) * cols[c][1], ln))
+            buf.setdefault((pt, c), []).append(((x + offset) % 360.0, v, ln))
+    return buf
+
+
+def _series_of(file, buf, rejected) -> list:
+    """The series of the samples: sorted by angle; a repeated angle or too few samples
+    excludes the series with one message."""
     series = []
     for (pt, c), samples in buf.items():
         samples.sort()
@@ -231,33 +199,29 @@ def read_series(path, meas=None) -> SeriesSet:
         ls = [s[2] for s in samples]
         dup = np.nonzero(np.diff(a) < 1e-9)[0]
         if len(dup):
-            rejected.append(f"{path.name}:{ls[dup[0] + 1]}: {c}: the angle "
-                            f"{a[dup[0] + 1]:.6g} deg of point {pt!r} is given twice (line "
-                            f"{ls[dup[0]]}); the series is excluded")
+            rejected.append(f"{file}:{ls[dup[0] + 1]}: {c}: the angle {a[dup[0] + 1]:.6g} deg "
+                            f"of point {pt!r} is given twice (line {ls[dup[0]]}); the series "
+                            "is excluded")
             continue
         if len(a) < MIN_SAMPLES:
-            rejected.append(f"{path.name}:{ls[0]}: {c}: the series of point {pt!r} has "
-                            f"{len(a)} good samples, at least {MIN_SAMPLES} are needed; "
-                            "the series is excluded")
+            rejected.append(f"{file}:{ls[0]}: {c}: the series of point {pt!r} has {len(a)} "
+                            f"good samples, at least {MIN_SAMPLES} are needed; the series is "
+                            "excluded")
             continue
         series.append(Series(pt, c, a, v, ls))
-    if not series:
-        raise SeriesError("no usable series" + (f" ({rejected[0]})" if rejected else ""),
-                          file=file)
-    return SeriesSet(file, series, rejected, meta)
+    return series
 
 
 def write_series(path, rows, channels, metadata=None, units=None):
     """Write a series file: ``rows`` are dicts with point, angle (deg) and SI channel values;
     the file's units are the channels' defaults (``units``: {channel: unit} to override)."""
-    from hydrospice.ports.units import Q_, ureg
     units = dict(units or {})
     heads = ["point", "angle [deg]"]
-    fac = []
+    conv = []
     for c in channels:
         u = units.get(c, SERIES_CHANNELS[c][1])
         heads.append(f"{c} [{u}]")
-        fac.append(float(Q_(1.0, ureg.Unit(SERIES_CHANNELS[c][0])).to(ureg.Unit(u)).magnitude))
+        conv.append(make_unit(u, SERIES_CHANNELS[c][0]))
     with open(path, "w", newline="") as f:
         for k, v in (metadata or {}).items():
             f.write(f"# {k}: {v}\n")
@@ -265,7 +229,7 @@ def write_series(path, rows, channels, metadata=None, units=None):
         w.writerow(heads)
         for r in rows:
             w.writerow([r["point"], f"{r['angle']:.6g}"] +
-                       [f"{r[c] * k:.10g}" for c, k in zip(channels, fac)])
+                       [f"{u.from_si(r[c]):.10g}" for c, u in zip(channels, conv)])
 
 
 # ============================================================================ the model side
@@ -302,7 +266,6 @@ def model_revolution(rig, key, pt, channels) -> tuple[np.ndarray, dict]:
     """One revolution from point ``key``'s periodic state (after ``rig.evaluate``): the
     model's shaft angle (deg, modulo 360) and the channels' model traces (SI; flows of the
     meters are volume flows, the torque as the rig's mean-torque sign: positive)."""
-    from hydrospice.analysis.periodic import PeriodicRunner
     st = rig.cache.get(key)
     if st is None or st.xs is None:
         raise HydrospiceError(f"time series: no periodic state of point {key!r} (evaluate the "
@@ -437,7 +400,6 @@ def compare_series(rig, meas, sset: SeriesSet, label="model") -> SeriesCompariso
 def plot_series(sc: SeriesComparison, out, stem="series") -> list[Path]:
     """Per series: the overlay model vs measurement over the shaft angle (top) and the error
     (bottom), one column per series; PNG and SVG."""
-    from hydrospice.analysis.compare import _plt, _save
     plt = _plt()
     keys = [(r["point"], r["channel"]) for r in sc.rows]
     if not keys:

@@ -65,7 +65,8 @@ def main(argv=None) -> int:
         cold_dir = tempfile.TemporaryDirectory(prefix="hydrospice-cold-cache-")
         os.environ["HYDROSPICE_CACHE"] = cold_dir.name       # workers inherit it
     import numpy as np
-    from hydrospice.analysis.maps import Grid, Point, Rig, _cores, load_map_spec, run_map
+    from hydrospice.analysis.maps import Grid, Point, Rig, load_map_spec, run_map
+    from hydrospice.analysis.parallel import cores as _cores
     from hydrospice.solver.integrate import cache_dir, integrator_key  # noqa: F401
     overrides = {} if args.jit is None else {"simulation.jit": str(bool(args.jit)).lower()}
     tic = time.perf_counter()

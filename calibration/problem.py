@@ -19,9 +19,10 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import yaml
-
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.solver.circuit import Mark
+from hydrospice.solver.netlist import BUILTIN_PREFIX, builtin_dir
+from hydrospice.solver.yamlmarks import kmark, mark_of, marked, read_yaml
 
 __all__ = ["ProblemError", "CalibrationProblem", "load_problem", "ParamSpec", "RigSpec"]
 
@@ -37,55 +38,9 @@ class ProblemError(HydrospiceError):
 
 
 # ====================================================================== YAML with marks
-class MDict(dict):
-    mark: tuple
-    marks: dict
-
-
-class MList(list):
-    mark: tuple
-    marks: list
-
-
-def _parse_yaml(text: str, file: str):
-    loader = yaml.SafeLoader(text)
-    try:
-        root = loader.get_single_node()
-    except yaml.YAMLError as exc:
-        m = getattr(exc, "problem_mark", None)
-        raise ProblemError(f"YAML: {getattr(exc, 'problem', None) or exc}", file=file,
-                           line=m.line + 1 if m else None,
-                           column=m.column + 1 if m else None) from None
-
-    def conv(node):
-        mk = (node.start_mark.line + 1, node.start_mark.column + 1)
-        if isinstance(node, yaml.MappingNode):
-            d = MDict()
-            d.mark, d.marks = mk, {}
-            for kn, vn in node.value:
-                k = loader.construct_object(kn, deep=True)
-                kmk = (kn.start_mark.line + 1, kn.start_mark.column + 1)
-                if not isinstance(k, (str, int, float)):
-                    raise ProblemError("a key must be a plain name", file=file, line=kmk[0],
-                                       column=kmk[1])
-                if k in d:
-                    raise ProblemError(f"duplicate key {k!r} (first at line {d.marks[k][0]})",
-                                       file=file, line=kmk[0], column=kmk[1])
-                d[k] = conv(vn)
-                d.marks[k] = kmk
-            return d
-        if isinstance(node, yaml.SequenceNode):
-            lst = MList()
-            lst.mark, lst.marks = mk, []
-            for it in node.value:
-                lst.append(conv(it))
-                lst.marks.append((it.start_mark.line + 1, it.start_mark.column + 1))
-            return lst
-        return loader.construct_object(node, deep=True)
-
-    if root is None:
-        raise ProblemError("empty problem file", file=file)
-    return conv(root)
+def _line_col(mark) -> tuple | None:
+    """(line, column) of a YAML mark (the form ParamSpec and levels.py keep)."""
+    return (mark.line, mark.column) if isinstance(mark, Mark) else mark
 
 
 class _Ctx:
@@ -93,13 +48,15 @@ class _Ctx:
         self.file = file
 
     def err(self, path, msg, mark=None):
-        line, col = mark if mark else (None, None)
+        line, col = _line_col(mark) if mark else (None, None)
         return ProblemError(msg, file=self.file, line=line, column=col, item=path)
 
-    def mark(self, d, k):
-        if isinstance(d, MDict) and k in getattr(d, "marks", {}):
-            return d.marks[k]
-        return getattr(d, "mark", None)
+    def where(self, d, k) -> Mark | None:
+        """Where key ``k`` of ``d`` was written, else where ``d`` begins (None if unknown)."""
+        return kmark(d, k, None) or mark_of(d, None)
+
+    def mark(self, d, k) -> tuple | None:
+        return _line_col(self.where(d, k))
 
     def keys(self, d, path, allowed, required=()):
         if not isinstance(d, dict):
@@ -318,9 +275,8 @@ MEAS = ("file", "V_g_max", "mode", "high_port", "p_low")
 
 
 def _resolve_path(base: Path, s: str) -> Path:
-    if s.startswith("hydrospice:"):
-        from hydrospice.solver.netlist import _builtin_dir
-        return _builtin_dir() / s[len("hydrospice:"):]
+    if s.startswith(BUILTIN_PREFIX):
+        return builtin_dir() / s[len(BUILTIN_PREFIX):]
     p = Path(s)
     return p if p.is_absolute() else (base / p)
 
@@ -330,11 +286,11 @@ def load_problem(path, overrides: dict | None = None) -> CalibrationProblem:
     CLI), e.g. ``{"optimizer": {"workers": 1}}``."""
     path = Path(path)
     file = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ProblemError("problem file not found", file=file) from None
-    doc = _parse_yaml(text, file)
+    if not path.exists():
+        raise ProblemError("problem file not found", file=file)
+    doc = read_yaml(path, file, error=ProblemError, what="problem")
+    if doc is None:
+        raise ProblemError("empty problem file", file=file)
     return problem_from_dict(doc, file, path.resolve().parent, overrides)
 
 
@@ -344,9 +300,8 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     if overrides:
         for k, v in overrides.items():
             if isinstance(v, dict) and isinstance(doc.get(k), dict):
-                merged = MDict(doc[k])
-                merged.mark = getattr(doc[k], "mark", None)
-                merged.marks = dict(getattr(doc[k], "marks", {}))
+                merged = marked(doc[k], mark_of(doc[k], None), getattr(doc[k], "kmarks", None),
+                                getattr(doc[k], "vmarks", None))
                 merged.update(v)
                 doc[k] = merged
             else:
@@ -356,8 +311,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     # ---------------------------------------------------------------- rig
     rd = doc["rig"]
     if isinstance(rd, str):
-        rd = MDict({"map": rd})
-        rd.mark, rd.marks = cx.mark(doc, "rig"), {}
+        rd = marked({"map": rd}, cx.where(doc, "rig"))
     cx.keys(rd, "rig", RIG)
     if ("map" in rd) == ("netlist" in rd):
         raise cx.err("rig", "give map: (a map spec file, analysis/maps.py) or netlist: (a rig "
@@ -379,7 +333,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         raise ProblemError(f"rig.{key}: {exc}", file=file,
                            line=cx.mark(rd, key)[0] if cx.mark(rd, key) else None) from None
     rig = RigSpec(map_payload=mspec.payload())
-    per = rd.get("periodic", MDict())
+    per = rd.get("periodic", marked())
     if per:
         cx.keys(per, "rig.periodic", PERIODIC)
         rig.n_per_period = cx.integer(per, "n_per_period", "rig.periodic", rig.n_per_period, 4)
@@ -428,8 +382,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         path = f"parameters.{pname}"
         pm = cx.mark(pd, pname)
         if isinstance(spec, (str, list)):
-            spec = MDict({"targets": spec})
-            spec.mark, spec.marks = pm, {}
+            spec = marked({"targets": spec}, cx.where(pd, pname))
         cx.keys(spec, path, ("targets", "bounds", "unit", "acts_on"), required=("targets",))
         tg = spec["targets"]
         tg = [tg] if isinstance(tg, str) else list(tg)
@@ -448,7 +401,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         fixed[str(k)] = (v, cx.mark(fd, k))
     rig.fixed = {k: v for k, (v, _) in fixed.items()}
     # ---------------------------------------------------------------- objective
-    ob = doc.get("objective", MDict())
+    ob = doc.get("objective", marked())
     cx.keys(ob, "objective", OBJECTIVE)
     level = cx.choice(ob, "level", "objective", LEVELS, "second")
     effs = ob.get("efficiencies", ["eta_v", "eta_hm"])
@@ -464,7 +417,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         raise cx.err("objective.mode", f"mode {mode} needs both efficiencies",
                      cx.mark(ob, "mode"))
     # ---------------------------------------------------------------- optimiser
-    opt = doc.get("optimizer", MDict())
+    opt = doc.get("optimizer", marked())
     cx.keys(opt, "optimizer", OPTIMIZER)
     alg = cx.choice(opt, "algorithm", "optimizer", ALGORITHMS, "nsga2" if mode == "pareto"
                     else "ga")
@@ -494,12 +447,12 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         identifiability=bool(opt.get("identifiability", True)),
         fast_path=bool(opt.get("fast_path", True)), raw=dict(doc))
     # ---------------------------------------------------------------- points
-    pts = doc.get("points", MDict())
+    pts = doc.get("points", marked())
     cx.keys(pts, "points", ("calibration", "validation"))
     prob.calibration = _selector(cx, pts, "calibration", "auto")
     prob.validation = _selector(cx, pts, "validation", "auto")
     # ---------------------------------------------------------------- output
-    od = doc.get("output", MDict())
+    od = doc.get("output", marked())
     cx.keys(od, "output", OUTPUT)
     if "dir" in od:
         prob.out = str(_resolve_path(base, str(od["dir"])))

@@ -35,6 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hydrospice.analysis.rig import Rig
+from hydrospice.analysis.rigspec import MapSpec
+from hydrospice.analysis.rigspec import Point as MapPoint
 from hydrospice.ports.errors import HydrospiceError, SolverError
 
 __all__ = ["CalRig", "Traj", "simulate_task", "worker_rig"]
@@ -255,7 +258,6 @@ class CalRig(_Sim):
     """The rig of a calibration problem, built from its :class:`problem.RigSpec`."""
 
     def __init__(self, spec, maprig=None):
-        from hydrospice.analysis.maps import MapSpec, Rig
         import hydrospice.library  # noqa: F401
         self.spec = spec
         self.map = maprig if maprig is not None else Rig(MapSpec.from_payload(spec.map_payload))
@@ -275,8 +277,8 @@ class CalRig(_Sim):
         for r in ("Q_high", "torque"):
             if r not in outs:
                 raise HydrospiceError(f"the map spec has no output {r}")
-        self.roles = {r: outs[r] for r in ("Q_high", "torque", "p_high_port", "p_low_port",
-                                            "Q_drain") if r in outs}
+        self.roles = {r: outs[r] for r in ("Q_high", "Q_low", "torque", "p_high_port",
+                                            "p_low_port", "Q_drain") if r in outs}
         self.quads = sorted({v[0] for v in self.roles.values() if v[2]})
         self.values = sorted({v[0] for v in self.roles.values() if not v[2]})
         from .fastpath import OutputEvaluator
@@ -353,30 +355,21 @@ class CalRig(_Sim):
 
     # ------------------------------------------------------------------ points
     def operating(self, index, pt) -> Operating:
-        """Parameter vector of a measured point (no free parameters set yet)."""
-        from hydrospice.analysis.maps import Point as MapPoint
-        m = self.model
-        mp = MapPoint(abs(pt.n_rpm), pt.dp / 1e5, pt.V_frac)
+        """Parameter vector of a measured point (no free parameters set yet): the rig's
+        point (``analysis.rig.Rig.params``: speed, pressures with the measured low pressure,
+        displacement, in the point's quadrant), then the problem's fixed parameters and the
+        measured temperature."""
         if self.map.disp is None and abs(pt.V_frac - 1.0) > 1e-9:
             raise HydrospiceError(f"{pt.file}:{pt.line}: V_frac {pt.V_frac:g} but the rig has "
                                   "a fixed displacement (no displacement: in its map spec)")
+        sign = -1.0 if pt.w < 0 else 1.0
+        mp = MapPoint(sign * abs(pt.n_rpm), pt.dp / 1e5, pt.V_frac, (), pt.mode, pt.p_low)
         p = np.array(self.map.params(mp), float)
-        notes = []
-        # the measured low pressure, when the row has port pressures and the map sets p_low
-        if pt.p_low is not None and self.map.p_low:
-            lo, hi = pt.p_low, pt.p_high
-            for n in self.map.p_low:
-                p[m.param_index(n)] = lo
-            for n in self.map.p_high:
-                p[m.param_index(n)] = hi
-            for n, ax in self.map.follow.items():
-                if ax in ("p_low", "p_high", "dp"):
-                    p[m.param_index(n)] = {"p_low": lo, "p_high": hi, "dp": hi - lo}[ax]
         for i, v in self.fixed.items():
             p[i] = v
-        notes += self.temperature.apply(p, pt)
+        notes = self.temperature.apply(p, pt)
         T = float(self.map.period(mp))
-        w = float(p[self.speed_i[0]]) if self.speed_i else abs(pt.w)
+        w = abs(float(self.map.axes(mp)["speed"]))
         V_g = float(self.map.V_g(p, mp))
         return Operating(index, pt, mp, p, T, w, V_g, notes)
 
@@ -385,8 +378,8 @@ class CalRig(_Sim):
     def roles_for(self, need):
         """Output roles the efficiencies in ``need`` are computed from."""
         roles = set()
-        if "eta_v" in need:
-            roles |= {"Q_high", "Q_drain"}
+        if "eta_v" in need:      # Q_low: the high-pressure flow of the other quadrant
+            roles |= {"Q_high", "Q_low", "Q_drain"}
         if "eta_hm" in need:
             roles |= {"torque", "p_high_port", "p_low_port"}
         return [r for r in roles if r in self.roles]
@@ -397,7 +390,6 @@ class CalRig(_Sim):
         vectors that share the trajectory's state parameters). ``need``: the efficiencies
         wanted (the others are NaN, their outputs not evaluated); ``z_guess``: where Newton
         starts when an ODE-alone trajectory's z(t) is needed (the reference period)."""
-        from hydrospice.library.bentaxis import efficiency as eff
         P = np.asarray(P, float)
         if P.ndim == 1:
             P = P[:, None]
@@ -437,28 +429,19 @@ class CalRig(_Sim):
         out = []
         for c in range(P.shape[1]):
             p = P[:, c]
-            rho = float(p[self.rho_i]) if self.rho_i is not None else 1.0
-
-            def mean(role):
-                name, sign, q, unit = self.roles[role]
-                x = sign * (traj.qavg[name] if q else float(V[vi[name], c]))
-                return x / rho if unit == "kg/s" else x
-
-            Q_hp, M = mean("Q_high"), mean("torque")
-            if "p_high_port" in self.roles and "p_low_port" in self.roles:
-                dp = mean("p_high_port") - mean("p_low_port")
-            else:
-                dp = op.point.dp
-            w = op.w
-            r = {"eta_v": float(eff.eta_v(self.mode, Q_hp, w, op.V_g)),
-                 "eta_hm": float(eff.eta_hm(self.mode, M, dp, op.V_g)),
-                 "Q_high": Q_hp, "torque": M, "dp": dp, "converged": traj.converged,
-                 "change": traj.change, "error": None}
+            avg = {}
+            for role in roles:
+                name, _, q, _ = self.roles[role]
+                avg[name] = traj.qavg[name] if q else float(V[vi[name], c])
+            si = self.map.evaluate_si(op.map_point, p, avg)   # the one definition
+            r = {"eta_v": float(si["eta_v"]) if "eta_v" in need else float("nan"),
+                 "eta_hm": float(si["eta_hm"]) if "eta_hm" in need else float("nan"),
+                 "Q_high": si["Q_high"], "torque": si["torque"], "dp": si["dp"],
+                 "converged": traj.converged, "change": traj.change, "error": None}
             if "Q_drain" in self.roles:
-                r["eta_v_drain"] = float(eff.eta_v_drain(self.mode, mean("Q_drain"), w, op.V_g))
+                r["eta_v_drain"] = float(si.get("eta_v_drain", float("nan")))
             out.append(r)
         return out
-
 
     # ------------------------------------------------------------------ for workers
     def payload(self) -> dict:

@@ -74,65 +74,41 @@ def _need(args, *names):
             raise HydrospiceError(f"missing argument: {n.upper()}")
 
 
-def cmd_compare(args):
-    from hydrospice.analysis.compare import (RigModel, compare, format_summary, read_measurements,
-                                             rig_V_g_max, write_compare_report)
-    from hydrospice.analysis.diagnose import comparison_of, recalibrate
+def _measurements(args):
+    """The plugins named on the command line imported, then the measurement file read (its
+    V_g_max from the rig when the file has none)."""
+    from hydrospice.analysis.compare import read_measurements, rig_V_g_max
     from hydrospice.analysis.effects_catalog import discover_plugins
     _need(args, "netlist", "measurements")
     discover_plugins(args.plugin)
-    meas = read_measurements(args.measurements, default_mode=args.mode, V_g_max=rig_V_g_max(
+    return read_measurements(args.measurements, default_mode=args.mode, V_g_max=rig_V_g_max(
         args.netlist, args.params or (), _kv(args.set, "--set")))
-    for m in meas.excluded:
-        print(f"excluded: {m}")
-    for m in meas.warnings:
-        print(f"warning: {m}")
-    noise = _noise(args.noise)
-    th = float(args.threshold) / 100
 
-    series = None
-    if getattr(args, "series", None):
-        from hydrospice.analysis.series import read_series
-        series = read_series(args.series, meas)
-        for m in series.rejected:
-            print(f"excluded: {m}")
-    rigs = []
 
-    def one(netlist, overlays, sets, fit, label):
-        rig = RigModel(netlist, overlays=overlays or [], overrides=_kv(sets, "--set"),
-                       rig=_kv(args.rig, "--rig"), n_per_period=args.n_per_period,
-                       settings=_settings(args))
-        rigs.append(rig)
-        if fit:
-            fr = recalibrate(rig, meas, fit, noise=noise)
-            c = comparison_of(fr, label)
-            c.threshold = th
-            fitted = ", ".join(f"{fp.label} = {fp.display(fr.values[fp.label])}"
-                               for fp in fr.problem.free)
-            if series is not None:         # the periodic states at the fitted values
-                rig.evaluate(fr.problem.points, fr.params)
-            return c, fitted
+def _model_comparison(args, meas, netlist, overlays, sets, fit, label, noise, th, series):
+    """(rig, comparison, 'fitted values' text) of one model of ``hydrospice compare``,
+    re-calibrated first over ``fit`` when given."""
+    from hydrospice.analysis.compare import RigModel, compare
+    from hydrospice.analysis.fit import comparison_of, recalibrate
+    rig = RigModel(netlist, overlays=overlays or [], overrides=_kv(sets, "--set"),
+                   rig=_kv(args.rig, "--rig"), n_per_period=args.n_per_period,
+                   settings=_settings(args))
+    if not fit:
         pts = rig.correct_pressures(meas.data)
-        return compare(rig, meas, threshold=th, label=label, points=pts), ""
+        return rig, compare(rig, meas, threshold=th, label=label, points=pts), ""
+    fr = recalibrate(rig, meas, fit, noise=noise)
+    c = comparison_of(fr, label)
+    c.threshold = th
+    fitted = ", ".join(f"{fp.label} = {fp.display(fr.values[fp.label])}"
+                       for fp in fr.problem.free)
+    if series is not None:         # the periodic states at the fitted values
+        rig.evaluate(fr.problem.points, fr.params)
+    return rig, c, fitted
 
-    cmps, notes = [], []
-    if args.before:
-        c0, f0 = one(args.before, args.before_params, args.before_set, args.before_fit,
-                     args.before_label)
-        cmps.append(c0)
-        if f0:
-            notes.append(f"{args.before_label}: re-calibrated {f0}")
-    label = args.label or ("after" if args.before else "model")
-    c1, f1 = one(args.netlist, args.params, args.set, args.fit, label)
-    cmps.append(c1)
-    if f1:
-        notes.append(f"{label}: re-calibrated {f1}")
-    out = Path(args.out or Path("out") / f"compare_{Path(args.netlist).stem}")
-    sc = None
-    if series is not None:
-        from hydrospice.analysis.series import compare_series
-        sc = compare_series(rigs[-1], meas, series, label=label)
-    files = write_compare_report(cmps, out, notes=notes, series=sc)
+
+def _print_compare(args, meas, cmps, notes, th, sc, files):
+    """The summary of ``hydrospice compare`` on the terminal."""
+    from hydrospice.analysis.compare import format_summary
     print(f"{len(meas)} points of {meas.source}")
     for n in notes:
         print(n)
@@ -151,22 +127,53 @@ def cmd_compare(args):
                   .to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     print(f"wrote {files['html']} (and report.json, error tables, maps, residual plots"
           + (", series overlays" if sc is not None else "") + ")")
+
+
+def cmd_compare(args):
+    from hydrospice.analysis.compare import write_compare_report
+    from hydrospice.analysis.series import compare_series, read_series
+    meas = _measurements(args)
+    for m in meas.excluded:
+        print(f"excluded: {m}")
+    for m in meas.warnings:
+        print(f"warning: {m}")
+    noise = _noise(args.noise)
+    th = float(args.threshold) / 100
+    series = None
+    if getattr(args, "series", None):
+        series = read_series(args.series, meas)
+        for m in series.rejected:
+            print(f"excluded: {m}")
+    cmps, notes = [], []
+    if args.before:
+        _, c0, f0 = _model_comparison(args, meas, args.before, args.before_params,
+                                      args.before_set, args.before_fit, args.before_label,
+                                      noise, th, series)
+        cmps.append(c0)
+        if f0:
+            notes.append(f"{args.before_label}: re-calibrated {f0}")
+    label = args.label or ("after" if args.before else "model")
+    rig, c1, f1 = _model_comparison(args, meas, args.netlist, args.params, args.set, args.fit,
+                                    label, noise, th, series)
+    cmps.append(c1)
+    if f1:
+        notes.append(f"{label}: re-calibrated {f1}")
+    out = Path(args.out or Path("out") / f"compare_{Path(args.netlist).stem}")
+    sc = compare_series(rig, meas, series, label=label) if series is not None else None
+    files = write_compare_report(cmps, out, notes=notes, series=sc)
+    _print_compare(args, meas, cmps, notes, th, sc, files)
     return 0
 
 
 def cmd_diagnose(args):
-    from hydrospice.analysis.compare import read_measurements, rig_V_g_max
     from hydrospice.analysis.diagnose import diagnose
-    from hydrospice.analysis.effects_catalog import catalog, discover_plugins
+    from hydrospice.analysis.effects_catalog import catalog
     if args.list:
         for c in catalog(plugins=args.plugin):
             ps = ", ".join(f"{p.name} [{p.lo:g}, {p.hi:g}]" for p in c.params)
             print(f"{c.key:20s} {c.acts_on:7s} {c.title} ({ps}; {c.source})")
         return 0
-    _need(args, "netlist", "measurements")
-    discover_plugins(args.plugin)
-    meas = read_measurements(args.measurements, default_mode=args.mode, V_g_max=rig_V_g_max(
-        args.netlist, args.params or (), _kv(args.set, "--set")))
+    meas = _measurements(args)
     keys = [k.strip() for k in args.candidates.split(",")] if args.candidates else None
     log = None if args.quiet else (lambda m: print(m, flush=True))
     d = diagnose(args.netlist, meas, free=args.free or (), noise=_noise(args.noise),

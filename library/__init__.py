@@ -1,8 +1,11 @@
-"""The component library. Importing it registers every component type for netlists."""
-from . import fluid, hydraulic, mechanical, signal  # noqa: F401
-try:  # the bent-axis library is optional while it is being built
-    from . import bentaxis  # noqa: F401
-except ImportError as _exc:  # pragma: no cover
-    if "hydrospice.library.bentaxis" not in str(_exc):
-        raise
-from . import effects  # noqa: F401  (candidate loss effects, analysis/diagnose)
+"""The component library. Importing it registers every component type for netlists.
+
+``laws`` is the one home of each physical law (a package by domain); the components are in
+``fluid``, ``hydraulic``, ``mechanical``, ``signal``, ``bentaxis`` (the bent-axis unit, with
+its default geometry in ``bentaxis.geometry``) and ``effects`` (candidate loss effects,
+analysis/diagnose).
+"""
+from . import laws  # noqa: F401
+from . import fluid, hydraulic, mechanical, signal  # noqa: F401  (registration order)
+from . import bentaxis  # noqa: F401
+from . import effects  # noqa: F401

@@ -23,6 +23,7 @@ map:
     torque: unit.chambers.int_M_kin    # kinematic torque delivered to the shaft
     p_high_port: unit.vol_B.p          # efficiencies with dp at the unit's ports
     p_low_port: unit.vol_A.p
+  meters: {Q_high: B, Q_low: A, Q_drain: case}   # the unit's ports the flows are metered at
   losses: auto                         # the gaps: unit.pgap/bjgap/gap_A/gap_B.mass
   ripple: {torque: unit.chambers.M_kin, flow: unit.meter_B.Q}
   grid:                                # the seed's map (Fig. 17/18)

@@ -23,6 +23,7 @@ map:
     torque: -dyno.tau                  # shaft torque delivered to the dynamometer (with friction)
     p_high_port: unit.vol_B.p          # efficiencies with dp at the unit's ports
     p_low_port: unit.vol_A.p
+  meters: {Q_high: B, Q_low: A, Q_drain: case}   # the unit's ports the flows are metered at
   losses: none
   grid:
     speed: [500, 1000, 1500, 2000]

@@ -21,6 +21,9 @@ map:
     Q_low: -unit.meter_A.mass          # out of the unit at A
     Q_drain: unit.meter_case.mass      # out of the case port
     torque: dyno.flange.tau            # on the dynamometer (> 0: motor)
+    p_high_port: unit.vol_B.p          # efficiencies with dp at the unit's ports (ISO 4409:
+    p_low_port: unit.vol_A.p           #   measured next to the unit, not at the sources)
+  meters: {Q_high: B, Q_low: A, Q_drain: case}   # the unit's ports the flows are metered at
   losses: auto
   ripple: {torque: dyno.flange.tau, flow: unit.meter_B.Q}
   grid:

@@ -129,7 +129,7 @@ def test_interrupted_map_resumes_without_recomputing(rig, pool_map, tmp_path, mo
     c = run_map(rig.spec, full, tmp_path, workers=2, progress=False, rig=rig)
     assert c.stats["computed"] == 0 and c.stats["skipped"] == 4 and not calls
     # a second map on the same checkpoint at the same time is refused
-    held = maps._Checkpoint(cp)
+    held = maps.open_checkpoint(cp)
     try:
         with pytest.raises(MapError, match="another map is running"):
             run_map(rig.spec, full, tmp_path, workers=1, progress=False, rig=rig)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from hydrospice.calibration.measurements import (MeasurementError, Point, load_measurements,
-                                                 write_measurements)
+from hydrospice.analysis.measurements import (MeasurementError, Point, load_measurements,
+                                              write_measurements)
 from hydrospice.library.bentaxis import efficiency as eff
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -133,3 +133,75 @@ def test_write_then_read_round_trip(tmp_path):
 def test_missing_file_is_a_measurement_error(tmp_path):
     with pytest.raises(MeasurementError, match="not found"):
         load_measurements(tmp_path / "nope.csv")
+
+
+# ----------------------------------------------------------------------------- one grammar
+def test_points_and_series_files_share_one_header_grammar(tmp_path):
+    """analysis.csvtable: the same header cells, aliases, units and messages for the points
+    file and the time-series file."""
+    from hydrospice.analysis.series import SeriesError, read_series
+    cases = [("Torque [bar]", "column 'Torque [bar]': unit 'bar' has dimension"),
+             ("M [barr]", "column 'M [barr]': unknown unit 'barr'"),
+             ("M (N*m)", "column 'M (N*m)': expected 'name' or 'name [unit]'")]
+    for cell, what in cases:
+        f = tmp_path / "m.csv"
+        f.write_text(f"mode,n [rpm],dp [bar],eta_v,{cell}\nmotor,1000,100,0.9,1\n")
+        with pytest.raises(MeasurementError) as e1:
+            load_measurements(f)
+        s = tmp_path / "s.csv"
+        s.write_text(f"point;angle [deg];{cell}\na;0;1\n")          # ';' as the separator
+        with pytest.raises(SeriesError) as e2:
+            read_series(s)
+        assert str(e1.value).startswith(f"{f}:1: {what}")
+        assert str(e2.value).startswith(f"{s}:1: {what}")
+
+
+def test_series_cells_use_the_same_cell_parser(tmp_path):
+    """A series cell may carry its own unit, NaN is named as such (the points file's rules)."""
+    from hydrospice.analysis.series import read_series
+    f = tmp_path / "s.csv"
+    rows = [f"a,{k * 30},{100 + k}" for k in range(10)] + ["a,305,1.5 kN*m", "a,310,NaN",
+                                                          "a,315,3 bar"]
+    f.write_text("point,theta [deg],Torque [N*m]\n" + "\n".join(rows) + "\n")
+    ss = read_series(f)
+    (s,) = ss.series
+    assert s.channel == "M" and len(s.angle) == 11 and s.value[-1] == pytest.approx(1500.0)
+    assert f"{f}:13: M: NaN ('NaN'); sample excluded" in ss.rejected
+    assert any(m.startswith(f"{f}:14: M: unit error: '3 bar' has dimension") for m in ss.rejected)
+
+
+def test_a_frame_goes_through_the_same_row_rules():
+    """measurements_from_frame (points built in code) uses the file's row validator: one
+    message per bad row, the row excluded, duplicates too; efficiencies are optional."""
+    import numpy as np
+    import pandas as pd
+    from hydrospice.analysis.measurements import measurements_from_frame
+    df = pd.DataFrame({"point": list("abcdef"),
+                       "mode": ["motor", "turbine", "pump", "motor", "motor", "Motor"],
+                       "n_rpm": [1000, 1000, 0, 1500, np.nan, 1000], "dp": [1e7] * 6,
+                       "eta_v": [0.9, 0.9, 0.9, 1.5, 0.9, 0.9]})
+    m = measurements_from_frame(df, source="pts")
+    assert list(m.data["point"]) == ["a"] and m.rejected == 5
+    assert m.excluded == ["pts:3: mode: unknown mode 'turbine' (motor or pump)",
+                          "pts:4: n: zero speed (efficiencies undefined)",
+                          "pts:5: eta_v: efficiency 1.5 outside (0, 1.2)",
+                          "pts:6: n: missing value",
+                          "pts:7: mode, n, dp, V_frac: duplicate of the point at line 2 "
+                          "(motor n=1000 rpm dp=100 bar V=100 %); the row is excluded"]
+    only = measurements_from_frame(pd.DataFrame({"n_rpm": [1000.0], "dp": [1e7]}))
+    assert only.data["w"].iat[0] == pytest.approx(1000 * math.pi / 30) and not only.excluded
+    with pytest.raises(MeasurementError, match="no usable operating point"):
+        measurements_from_frame(pd.DataFrame({"n_rpm": [0.0], "dp": [1e7]}))
+
+
+def test_one_reader_behind_every_import_path():
+    """calibration and compare re-export the analysis reader (no second implementation)."""
+    import hydrospice.analysis.compare as C
+    import hydrospice.analysis.measurements as M
+    import hydrospice.calibration as cal
+    import hydrospice.calibration.measurements as CM
+    assert CM.load_measurements is M.load_measurements is cal.load_measurements
+    assert CM.Point is M.Point and CM.MeasurementSet is M.MeasurementSet
+    assert C.read_measurements is M.read_measurements and C.Measurements is M.Measurements
+    assert C.measurements_from_frame is M.measurements_from_frame
+    assert not hasattr(C, "read_measurements_csv")

@@ -11,12 +11,14 @@ Components (one class per file topic, vectorised over the n_p pistons):
 * ``bentaxis.PortMeter`` -- flow meter at the unit's ports (port flows, drain Q_Dr).
 
 ``efficiency`` holds the efficiency definitions (eta_v, eta_hm, eta_t) used by the outputs.
+``geometry`` holds the default geometry of the reference unit (``SH7V55_GEOMETRY``) and the
+bearing-series constants (``SKF_TAPERED_ROLLER``) that the components' parameters default to.
 The assembled unit is the sub-netlist ``netlists/bentaxis_fluid_unit.yaml``.
 """
 from .chambers import ChamberSet, VariableChamberSet  # noqa: F401
 from .gaps import BallJointGap, PistonGap, PlateGap, PortMeter  # noqa: F401
 from .valveplate import ValvePlateGeometry, ValvePlateTable  # noqa: F401
-from . import efficiency  # noqa: F401
+from . import efficiency, geometry  # noqa: F401
 from .pistons import PistonSet  # noqa: F401
 from .shaft import Shaft  # noqa: F401
 from .block import CylinderBlock  # noqa: F401  (section 3, appendix A)

@@ -125,13 +125,16 @@ import math
 import casadi as ca
 
 from hydrospice.components import Component, Param, Var
-from hydrospice.library.laws import (R_unit_O_to_Oprime, piston_angles, annular_sector_area,
+from hydrospice.library.laws import (R_unit_O_to_Oprime, annular_sector_area,
                                      annular_sector_centroid, block_churning_moment,
                                      coulomb_friction, cross_rows, gap_viscous_moment,
-                                     pitch_circle_points, smooth_abs, smooth_saturation,
+                                     piston_angles, pitch_circle_points, radial_direction,
+                                     safe_div, smooth_abs, smooth_saturation,
                                      spherical_zone_lateral_J)
 from hydrospice.ports import FrameForce, Frame, Hydraulic, Rotary, SignalIn
 from hydrospice.ports.errors import ParameterError
+
+from .geometry import SH7V55_GEOMETRY as GEOM
 
 
 def _col_sum(M):
@@ -142,10 +145,6 @@ def _col_sum(M):
 def _z_force(Fz, n):
     """(n, 1) column of z' forces -> (n, 3) force rows."""
     return ca.horzcat(ca.DM.zeros(n, 1), ca.DM.zeros(n, 1), Fz)
-
-
-def _safe_div(a, b, eps=1e-9):
-    return ca.if_else(ca.fabs(b) > eps, a / ca.if_else(ca.fabs(b) > eps, b, 1.0), 0.0)
 
 
 def block_geometry(g):
@@ -190,7 +189,7 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
     """Cylinder block (with the central pivot) of a bent-axis unit: pressure forces Eq. 26-31,
     viscous and churning moments Eq. 32-33, equilibrium Table 5 (A1-A2) with the position of
     the plate reaction H_2 by appendix A.1 (``h2_assumption``). See the module docstring."""
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
     h2_assumption = Param("1", "plane", "plane (appendix A.1) | none (Table 5 as it is: "
                           "under-determined by 2)", structural=True, choices=("plane", "none"))
     saturate = Param("1", True, "plane: keep H_2 on the contact disc R_contact (shaft "
@@ -210,26 +209,26 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
     beta = SignalIn("rad", doc="bent-axis angle (magnitude)")
 
     # kinematics
-    R_m = Param("m", 0.0328, "pitch radius of the piston contacts B_i", min=0)
+    R_m = Param("m", GEOM.R_A, "pitch radius of the piston contacts B_i", min=0)
     theta_0 = Param("rad", 0.0, "phase of piston 0 (th_i = phi + theta_0 + 2 pi i / n_p)")
     # geometry
-    L_OM = Param("m", 0.030, "distance O -> block front face along z'", min=0)
-    L_cb = Param("m", 0.070, "block length", min=0)
+    L_OM = Param("m", GEOM.L_OM, "distance O -> block front face along z'", min=0)
+    L_cb = Param("m", GEOM.L_cb, "block length", min=0)
     D_cb = Param("m", 0.100, "block outer diameter", min=0)
-    D_bore = Param("m", 0.020, "bore diameter (A_cb4)", min=0)
-    R_1 = Param("m", 0.021, "inner land, inner radius", min=0)
-    R_2 = Param("m", 0.0235, "inner land outer radius = kidney band inner radius", min=0)
-    R_3 = Param("m", 0.0325, "kidney band outer radius = outer land inner radius", min=0)
-    R_4 = Param("m", 0.035, "outer land, outer radius", min=0)
+    D_bore = Param("m", GEOM.D_pi, "bore diameter (A_cb4)", min=0)
+    R_1 = Param("m", GEOM.R_1, "inner land, inner radius", min=0)
+    R_2 = Param("m", GEOM.R_2, "inner land outer radius = kidney band inner radius", min=0)
+    R_3 = Param("m", GEOM.R_3, "kidney band outer radius = outer land inner radius", min=0)
+    R_4 = Param("m", GEOM.R_4, "outer land, outer radius", min=0)
     a_open = Param("m", 5.0e-3, "tangential semi-axis of the elliptical openings (A_cb5)", min=0)
-    R_sph = Param("m", 0.100, "radius of the spherical rear face (convex)", min=0)
+    R_sph = Param("m", GEOM.R_sph, "radius of the spherical rear face (convex)", min=0)
     R_contact = Param("m", 0.035, "radius of the contact disc for H_2 (appendix A.1)", min=0)
     sat_width = Param("1", 0.02, "half-width of the saturation corner / R_contact", min=1e-6,
                       max=0.5)
     psi_A = Param("rad", 1.5 * math.pi, "piston angle of the bisector of kidney A (tilt side)")
     kidney_span = Param("rad", math.radians(160.0), "angular span of each plate kidney "
                         "(no shear over it, Eq. 32)", min=0, max=math.pi)
-    h_CV = Param("m", 20e-6, "block / valve-plate gap height (Eq. 32)", min=0)
+    h_CV = Param("m", GEOM.h_CV, "block / valve-plate gap height (Eq. 32)", min=0)
     h_ca = Param("m", 5e-3, "radial clearance block / casing (Eq. 33)", min=0)
     f_cb_vp = Param("1", 0.0, "mixed-friction coefficient block / valve plate (the seed's "
                     "f_(cb-vp), section 7; 0: the film alone, Eq. 32)", min=0)
@@ -290,7 +289,6 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                                            "D_cb", "R_sph", "L_OM", "L_cb")}
         g["n_p"] = n
         geo = block_geometry(g)
-        alpha = geo["alpha"]
         # ---------------------------------------------------------------- kinematics
         phi, w = self.drive.phi, self.drive.w
         th = piston_angles(phi, self.theta_0, n)
@@ -301,12 +299,29 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         m.eq(self.pA.m, 0, "pA_noflow")
         m.eq(self.pB.m, 0, "pB_noflow")
         m.eq(self.case.m, 0, "case_noflow")
+        K = self._pressure_loads(geo, th, z_R)
+        # ---------------------------------------------------------------- weight (Eq. 13 form)
+        g_O = ca.vertcat(self.g_x, self.g_y, self.g_z)
+        K["F_g"] = (self.m_cb * ca.mtimes(R_unit_O_to_Oprime(self.beta.u), g_O)).T
+        r_G = ca.horzcat(0, 0, self.L_OM + self.G_frac * self.L_cb)
+        K["M_g"] = cross_rows(r_G, K["F_g"])
+        # ---------------------------------------------------------------- pistons
+        K["F_pi"] = _col_sum(self.B.f)
+        K["M_pi"] = _col_sum(cross_rows(self.B.r, self.B.f))
+        losses = self._losses(geo, w)
+        E = self._equilibrium(m, K, losses, z_R)
+        self._outputs(m, geo, phi, w, th, z_R, K, losses, E)
+
+    def _pressure_loads(self, geo, th, z_R):
+        """Push (Eq. 27, 31), pull (Eq. 26, 30), tilt (Eq. 28) and case (Eq. 29) forces on
+        the block and their moments about O."""
+        n = self.n_p
         p = self.ch.p
         p_ca, p_A, p_B = self.case.p, self.pA.p, self.pB.p
         p_next = ca.vertcat(p[1:], p[0]) if n > 1 else p
         pbar = (p + p_next) / 2
         p_land = (pbar + p_ca) / 2
-        th_mid = th + alpha / 2
+        th_mid = th + geo["alpha"] / 2
         # ---------------------------------------------------------------- push (Eq. 27, 31)
         F4 = _z_force(p * geo["A4"], n)
         F5 = _z_force(-p * geo["A5"], n)
@@ -324,21 +339,18 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         F_pull = _col_sum(F1 + F2 + F3)
         M_pull = _col_sum(cross_rows(r1, F1) + cross_rows(r2, F2) + cross_rows(r3, F3))
         # ------------------------------------------------- tilt (Eq. 28), case (Eq. 29)
-        e_A = ca.horzcat(-ca.sin(self.psi_A), ca.cos(self.psi_A), 0)
+        e_A = radial_direction(self.psi_A)
         F_tilt = (p_B - p_A) * geo["A6"] * e_A
         r6 = ca.horzcat(0, 0, geo["z6"])
         M_tilt = cross_rows(r6, F_tilt)
         F_ca = ca.horzcat(0, 0, p_ca * (geo["AF"] - geo["AR"]))
-        # ---------------------------------------------------------------- weight (Eq. 13 form)
-        g_O = ca.vertcat(self.g_x, self.g_y, self.g_z)
-        F_g = (self.m_cb * ca.mtimes(R_unit_O_to_Oprime(self.beta.u), g_O)).T
-        r_G = ca.horzcat(0, 0, self.L_OM + self.G_frac * self.L_cb)
-        M_g = cross_rows(r_G, F_g)
-        # ---------------------------------------------------------------- pistons
-        F_pi = _col_sum(self.B.f)
-        M_pi = _col_sum(cross_rows(self.B.r, self.B.f))
-        # ---------------------------------------------------------------- losses (Eq. 32, 33)
-        mu = self.fluid.mu(p_ca)
+        return dict(F_push=F_push, M_push=M_push, F_pull=F_pull, M_pull=M_pull,
+                    F_tilt=F_tilt, M_tilt=M_tilt, F_ca=F_ca)
+
+    def _losses(self, geo, w):
+        """Viscous moment of the gap (Eq. 32), churning (Eq. 33) and the mixed friction of
+        the sealing face: (M_visc, M_cl, M_fr) on the block about z'."""
+        mu = self.fluid.mu(self.case.p)
         R_s = self.R_sph if self.gap_shape == "spherical" else None
         span_band = (2 * math.pi - 2 * self.kidney_span) * geo["band_solid"]
         M_visc = (gap_viscous_moment(mu, w, self.h_CV, self.R_1, self.R_2, 2 * math.pi, R_s)
@@ -350,17 +362,10 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         R_fr = ca.if_else(self.R_fr > 0, self.R_fr, (self.R_1 + self.R_4) / 2)
         M_fr = coulomb_friction(self.f_cb_vp, smooth_abs(self.vp.f[2], self.eps_N) * R_fr, w,
                                 self.w_s)
-        M_visc_fr = M_visc + M_fr
-        # ---------------------------------------------------------------- equilibrium A1-A2
-        F_sp = self.F_pre + self.k_sp * self.dx_sp
-        m.eq(self.O.f[2], F_sp, "pivot_spring")
-        F_sh = self.O.f
-        F_vp = self.vp.f
-        # known forces / moments about O (everything but the plate and the lateral shaft
-        # reactions); the spring's moment with the shaft's r of O
-        F_E = F_g + F_push + F_pull + F_tilt + F_ca + F_pi + ca.horzcat(0, 0, F_sp)
-        M_E = (M_g + M_push + M_pull + M_tilt + M_pi
-               + cross_rows(self.O.r, ca.horzcat(0, 0, F_sp)) + ca.horzcat(0, 0, M_cl))
+        return M_visc, M_cl, M_fr
+
+    def _contact_point(self, m, F_E, M_E, z_R):
+        """x', y' of H_2 (appendix A.1, ``h2_assumption``), saturated on the contact disc."""
         xH, yH = self.x_H2, self.y_H2
         if self.h2_assumption == "plane" and self.saturate:
             F0 = -F_E
@@ -371,12 +376,27 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
             rho2 = xH * xH + yH * yH
             rho = ca.sqrt(ca.fmax(rho2, (Rc / 4) ** 2))
             gain = ca.if_else(rho2 <= (Rc - wc) ** 2, 1.0, smooth_saturation(rho, Rc, wc) / rho)
-            hx, hy = gain * xH, gain * yH
-        else:
-            hx, hy = xH, yH
-            if self.h2_assumption == "plane":
-                m.eq(self.O.f[0], 0, "A1_shaft_x")
-                m.eq(self.O.f[1], 0, "A1_shaft_y")
+            return gain * xH, gain * yH
+        if self.h2_assumption == "plane":
+            m.eq(self.O.f[0], 0, "A1_shaft_x")
+            m.eq(self.O.f[1], 0, "A1_shaft_y")
+        return xH, yH
+
+    def _equilibrium(self, m, K, losses, z_R):
+        """Table 5 (A1-A2) with the pivot spring and the plate force at H_2."""
+        M_visc, M_cl, M_fr = losses
+        M_visc_fr = M_visc + M_fr
+        F_sp = self.F_pre + self.k_sp * self.dx_sp
+        m.eq(self.O.f[2], F_sp, "pivot_spring")
+        F_sh = self.O.f
+        F_vp = self.vp.f
+        # known forces / moments about O (everything but the plate and the lateral shaft
+        # reactions); the spring's moment with the shaft's r of O
+        F_E = (K["F_g"] + K["F_push"] + K["F_pull"] + K["F_tilt"] + K["F_ca"] + K["F_pi"]
+               + ca.horzcat(0, 0, F_sp))
+        M_E = (K["M_g"] + K["M_push"] + K["M_pull"] + K["M_tilt"] + K["M_pi"]
+               + cross_rows(self.O.r, ca.horzcat(0, 0, F_sp)) + ca.horzcat(0, 0, M_cl))
+        hx, hy = self._contact_point(m, F_E, M_E, z_R)
         H2 = ca.horzcat(hx, hy, z_R)
         # axial part at H_2, lateral part at the axis point of the rear plane (no moment
         # about z' but Eq. 32's): see "Plate force and energy"
@@ -390,7 +410,15 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                  + cross_rows(self.O.r, ca.horzcat(F_sh[0], F_sh[1], 0))
                  + ca.horzcat(0, 0, tau_drive))
         m.eq(M_sum, 0, "A2")
-        # ---------------------------------------------------------------- outputs
+        return dict(F_sp=F_sp, H2=H2, hx=hx, hy=hy, M_visc_fr=M_visc_fr, tau_drive=tau_drive)
+
+    def _outputs(self, m, geo, phi, w, th, z_R, K, losses, E):
+        """Forces, moments, points of application, losses and balancing factors."""
+        M_visc, M_cl, M_fr = losses
+        F_push, F_pull, M_push, M_pull = K["F_push"], K["F_pull"], K["M_push"], K["M_pull"]
+        F_tilt, F_ca, F_g, F_pi, M_pi = K["F_tilt"], K["F_ca"], K["F_g"], K["F_pi"], K["M_pi"]
+        F_sp, hx, hy, M_visc_fr, tau_drive = (E["F_sp"], E["hx"], E["hy"], E["M_visc_fr"],
+                                              E["tau_drive"])
         m.output("theta", th, "rad", "piston angles th_i")
         m.output("F_cb_push", F_push[2], "N", "Eq. 27 (z')")
         m.output("F_cb_pull", F_pull[2], "N", "Eq. 26 (z', negative)")
@@ -399,18 +427,18 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
         m.output("F_cb_g", F_g, "N", "weight in O'")
         m.output("M_cb_push", M_push, "N*m", "Eq. 31 about O")
         m.output("M_cb_pull", M_pull, "N*m", "Eq. 30 about O")
-        m.output("M_cb_tilt", M_tilt, "N*m", "OG_Ac6 x F_cb_tilt")
-        m.output("M_cb_g", M_g, "N*m", "OG_cb x F_cb_g")
+        m.output("M_cb_tilt", K["M_tilt"], "N*m", "OG_Ac6 x F_cb_tilt")
+        m.output("M_cb_g", K["M_g"], "N*m", "OG_cb x F_cb_g")
         m.output("F_pi_cb", F_pi, "N", "sum of the piston forces on the block")
         m.output("M_pi_cb", M_pi, "N*m", "sum OB_i x F_pi_cb,i")
         m.output("F_sp", F_sp, "N", "pivot spring force")
-        m.output("H1F", ca.horzcat(_safe_div(-M_push[1], F_push[2]),
-                                   _safe_div(M_push[0], F_push[2]), z_R), "m",
+        m.output("H1F", ca.horzcat(safe_div(-M_push[1], F_push[2]),
+                                   safe_div(M_push[0], F_push[2]), z_R), "m",
                  "point of application of F_cb_push (Varignon)")
-        m.output("H1R", ca.horzcat(_safe_div(-M_pull[1], F_pull[2]),
-                                   _safe_div(M_pull[0], F_pull[2]), z_R), "m",
+        m.output("H1R", ca.horzcat(safe_div(-M_pull[1], F_pull[2]),
+                                   safe_div(M_pull[0], F_pull[2]), z_R), "m",
                  "point of application of F_cb_pull (Varignon)")
-        m.output("H2", H2, "m", "point of application of F_vp_cb")
+        m.output("H2", E["H2"], "m", "point of application of F_vp_cb")
         m.output("r_H2", ca.sqrt(hx * hx + hy * hy), "m", "radius of H_2")
         m.output("M_cb_visc", M_visc, "N*m", "Eq. 32 (on the block, z')")
         m.output("M_cb_cl", M_cl, "N*m", "Eq. 33 (on the block, z')")
@@ -420,12 +448,12 @@ class CylinderBlock(Component, type_name="bentaxis.CylinderBlock"):
                  "synchronising part of the drive torque, -sum (OB_i x F_pi_cb,i)_z'")
         m.output("P_contact", M_pi[2] * w, "W",
                  "power of the pistons' contact forces on the block (returned by the drive)")
-        m.output("balance_static", _safe_div(-F_pull[2], F_push[2]), "1",
+        m.output("balance_static", safe_div(-F_pull[2], F_push[2]), "1",
                  "|F_cb_pull| / F_cb_push")
         z_known = ca.vertcat(F_push[2], F_pull[2], F_tilt[2], F_ca[2], F_g[2], F_pi[2], F_sp)
         pos = ca.sum1(ca.fmax(z_known, 0))
         neg = ca.sum1(ca.fmax(-z_known, 0))
-        m.output("balance_dynamic", _safe_div(neg, pos), "1",
+        m.output("balance_dynamic", safe_div(neg, pos), "1",
                  "known z' forces away from / towards the plate")
         for k in ("A1", "A2", "A3", "A4", "A5", "A6", "AF", "AR"):
             nm = "A_cb" + k[1:] if k not in ("AF", "AR") else "A_cb" + k[1]

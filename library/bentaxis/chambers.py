@@ -94,10 +94,12 @@ from hydrospice.library.laws import bent_axis_stroke, piston_angles
 from hydrospice.ports import Hydraulic, Rotary, SignalIn, SignalOut
 from hydrospice.ports.errors import ParameterError
 
+from .geometry import SH7V55_GEOMETRY as GEOM
+
 
 class _Chambers(Component):
     """Common part of ChamberSet and VariableChamberSet (everything but where beta comes from)."""
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
     A = Hydraulic("n_p", doc="chamber side of the valve plate's port-A openings")
     B = Hydraulic("n_p", doc="chamber side of the valve plate's port-B openings")
     case = Hydraulic("n_p", optional=True, doc="chamber side of the leak paths to the case")
@@ -110,9 +112,9 @@ class _Chambers(Component):
     stroke_in = SignalIn("m", width="n_p", default=0.0,
                          doc="strokes from a mechanical piston model (kinematics: stroke; "
                          "PistonSet.stroke); must be connected in that mode")
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
-    R_A = Param("m", 0.0328, "pitch radius of the piston ball joints", min=1e-6)
-    V_dead = Param("m^3", 5e-6, "chamber volume at inner dead centre", min=1e-12)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
+    R_A = Param("m", GEOM.R_A, "pitch radius of the piston ball joints", min=1e-6)
+    V_dead = Param("m^3", GEOM.V_dead, "chamber volume at inner dead centre", min=1e-12)
     theta_0 = Param("rad", 0.0, "angle of piston 0 at shaft angle 0")
     p0 = Param("Pa", 1e5, "initial pressure of every chamber")
     kinematic_torque = Param("1", True, "put -M_kin on the shaft (fluid-only model); false "
@@ -219,7 +221,7 @@ class ChamberSet(_Chambers, type_name="bentaxis.ChamberSet"):
     d(rho(p_i) V_i)/dt = sum of mass flows in (Eq. 1-2); shaft.tau = -M_kin,
     M_kin = sum (p_i - p_case) A_pi R_A sin(beta) sin(phi_i). See the module docstring.
     """
-    beta = Param("rad", math.radians(25.0), "bent-axis angle", min=-math.pi / 2,
+    beta = Param("rad", GEOM.beta_max, "bent-axis angle", min=-math.pi / 2,
                  max=math.pi / 2)
 
     def beta_expr(self):

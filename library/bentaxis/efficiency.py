@@ -31,18 +31,16 @@ from __future__ import annotations
 
 import math
 
+import casadi as ca
 import numpy as np
 
 MODES = ("pump", "motor")
 
 
 def _abs(x):
-    try:
-        import casadi as ca
-        if isinstance(x, (ca.SX, ca.MX, ca.DM)):
-            return ca.fabs(x)
-    except ImportError:  # pragma: no cover
-        pass
+    """|x| of a CasADi expression or of floats / numpy arrays."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return ca.fabs(x)
     return np.abs(x)
 
 

@@ -22,13 +22,15 @@ import casadi as ca
 
 from hydrospice.components import Component, Param, Var
 from hydrospice.library.laws import (annular_gap_K, laminar_mass_flow, poiseuille_pipe_K,
-                                     radial_land_K, spherical_land_K)
+                                     radial_land_K, reference_density, spherical_land_K)
 from hydrospice.ports import Hydraulic, SignalIn
 from hydrospice.ports.errors import ParameterError
 
+from .geometry import SH7V55_GEOMETRY as GEOM
+
 
 def _report(m, fluid, mdot):
-    rho0 = getattr(fluid, "rho0", None)
+    rho0 = reference_density(fluid)
     if rho0 is not None:
         m.output("Q", mdot / rho0, "m^3/s", "leakage a -> b (mass / rho0)")
     m.output("m", mdot, "kg/s", "leakage mass flow a -> b")
@@ -36,7 +38,7 @@ def _report(m, fluid, mdot):
 
 
 class _PerPistonGap(Component):
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
     a = Hydraulic("n_p", doc="chamber side (ChamberSet.case)")
     b = Hydraulic(doc="case side (sum of the n_p leakages)")
     mdot = Var("kg/s", 0.0, "leakage mass flows a -> b", width="n_p", fixed=False)
@@ -81,7 +83,7 @@ class PistonGap(_PerPistonGap, type_name="bentaxis.PistonGap"):
                       doc="piston strokes from inner dead centre (ChamberSet.stroke)")
     v = SignalIn("m/s", width="n_p", default=0.0,
                  doc="piston sliding velocities into the bores (PistonSet.v_sl): Couette flow")
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
     h_PC = Param("m", 25e-6, "radial clearance piston / bore", min=0)
     L_pc0 = Param("m", 0.025, "piston / bore contact length at inner dead centre", min=1e-9)
     L_min = Param("m", 1e-3, "smallest contact length (floor of L_pc0 - x)", min=1e-9)
@@ -150,7 +152,7 @@ class PlateGap(Component, type_name="bentaxis.PlateGap"):
                   choices=("k_plate", "lands"))
     shape = Param("1", "flat", "flat | spherical (lands model)", structural=True,
                   choices=("flat", "spherical"))
-    h_CV = Param("m", 20e-6, "block / valve-plate gap height", min=0)
+    h_CV = Param("m", GEOM.h_CV, "block / valve-plate gap height", min=0)
     k_plate = Param("1", 6.0, "shape factor (k_plate model): K = k h^3 / 12", min=0)
     span = Param("rad", math.radians(140.0), "angular span of the kidney (lands model)",
                  min=0, max=2 * math.pi)
@@ -158,7 +160,8 @@ class PlateGap(Component, type_name="bentaxis.PlateGap"):
     r2 = Param("m", 0.028, "inner land, outer radius (kidney inner edge)", min=1e-9)
     r3 = Param("m", 0.038, "outer land, inner radius (kidney outer edge)", min=1e-9)
     r4 = Param("m", 0.044, "outer land, outer radius", min=1e-9)
-    R_sph = Param("m", 0.1, "radius of the spherical valve plate (spherical shape)", min=1e-6)
+    R_sph = Param("m", GEOM.R_sph, "radius of the spherical valve plate (spherical shape)",
+                  min=1e-6)
 
     def validate(self):
         v = self.values
@@ -199,7 +202,7 @@ class PortMeter(Component, type_name="bentaxis.PortMeter"):
     def equations(self, m):
         m.eq(self.a.p, self.b.p, "pressure")
         m.eq(self.a.m + self.b.m, 0, "mass")
-        rho0 = getattr(self.fluid, "rho0", None)
+        rho0 = reference_density(self.fluid)
         if rho0 is not None:
             m.output("Q", self.a.m / rho0, "m^3/s", "flow a -> b (mass / rho0)")
         m.output("m", self.a.m, "kg/s", "mass flow a -> b")

@@ -142,6 +142,8 @@ from hydrospice.library.laws import (R_unit_O_to_Oprime, coulomb_friction, cross
 from hydrospice.ports import Frame, FrameForce, Hydraulic, Rotary, SignalIn, SignalOut
 from hydrospice.ports.errors import ParameterError
 
+from .geometry import SH7V55_GEOMETRY as GEOM
+
 
 def output3(m, name, M, unit, doc=""):
     """Declare the x', y', z' columns of an (n, 3) matrix as three outputs name_x, _y, _z."""
@@ -152,7 +154,7 @@ def output3(m, name, M, unit, doc=""):
 class PistonSet(Component, type_name="bentaxis.PistonSet"):
     """The n_p pistons (seed section 2, Table 2): kinematics from the ports A (shaft) and B
     (block), Eq. 11-24 per piston, vectorised. See the module docstring."""
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
     A = Frame("O'", "n_p", doc="ball joints A_i (r from the shaft); f = F_(sh-pi), t = Eq. 18")
     B = FrameForce("O'", "n_p", doc="head centres B_i (r x', y' from the block: the bore "
                    "axes; z' from here); f = F_(cb-pi)")
@@ -165,7 +167,7 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
     v_sl = SignalOut("m/s", width="n_p", optional=True,
                      doc="sliding velocities in the bores (to PistonGap.v: Couette flow)")
 
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
     m_pi = Param("kg", 0.12, "piston mass", min=0)
     I_pi = Param("kg*m^2", 0.0, "transverse moment of inertia about G (Eq. 24)", min=0)
     L_AG = Param("m", 0.02, "distance |A_i G_pi,i| from the ball centre to G (Eq. 11)", min=0)
@@ -184,7 +186,7 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
     c_sj = Param("N*m*s/rad", 0.0, "viscous moment coefficient of the ball joint (Eq. 24)",
                  min=0)
     C_d = Param("1", 1.0, "drag coefficient of the churning losses (Eq. 20)", min=0)
-    R_m = Param("m", 0.0328, "mean radius of the pistons about the axis (Eq. 20)", min=0)
+    R_m = Param("m", GEOM.R_A, "mean radius of the pistons about the axis (Eq. 20)", min=0)
     g_x = Param("m/s^2", 0.0, "gravity in the fixed frame O, x")
     g_y = Param("m/s^2", -9.81, "gravity in the fixed frame O, y")
     g_z = Param("m/s^2", 0.0, "gravity in the fixed frame O, z")
@@ -206,9 +208,34 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
                                  component=self.name, item="A_prm")
 
     def equations(self, m):
+        R = R_unit_O_to_Oprime(self.beta.u)               # O -> O' (Eq. 6)
+        k = self._kinematics(m, R)
+        f = self._forces(k, R)
+        A, B, G = self.A.r, k["B"], k["G"]
+        F_g, F_t, F_prB = f["F_g"], f["F_t"], f["F_prB"]
+
+        # --- port laws and equilibrium (Table 2)
+        m.eq(self.B.f[:, 2], f["F_visc"] + f["F_fr"], "bore_axial")   # Eq. 17 + 19
+        m.eq(self.A.t, f["M_fr"] + f["M_visc"], "joint_moment")       # Eq. 18
+        m.eq(F_g + F_t + F_prB + self.A.f + self.B.f, 0, "eq23")      # Eq. 23
+        BG, BA = G - B, A - B
+        M_B = (cross_rows(BG, F_g + F_t) + cross_rows(BA, self.A.f) + self.A.t
+               - self.I_pi * k["alpha"])
+        m.eq(M_B[:, 0:2], 0, "eq24")                                  # Eq. 24
+        m.eq(self.stroke.u, k["x"], "stroke")
+        m.eq(self.v_sl.u, k["v_sl"], "sliding_velocity")
+        m.eq(self.ch.m, 0, "ch_sensing")
+        m.eq(self.case.m, 0, "case_sensing")
+        rho_ca = self.fluid.rho(self.case.p)
+        M_cl = piston_churning_moment(self.C_d, rho_ca, k["w"], self.R_m, self.D_pi, k["l_i"])
+        m.eq(self.drive.tau, -ca.sum1(M_cl), "churning")              # Eq. 20
+        self._outputs(m, k, f, M_cl)
+
+    def _kinematics(self, m, R):
+        """The head on its bore axis at |A_i B_i| = L_pi (written here), the piston axis,
+        Eq. 11 and its exact derivatives (absolute, in O), stroke, guided lengths and the
+        rotation of the piston relative to its socket."""
         n = self.n_p
-        beta = self.beta.u
-        R = R_unit_O_to_Oprime(beta)                       # O -> O' (Eq. 6)
         A = self.A.r                                       # (n, 3), O'
         d_xy = self.B.r[:, 0:2] - A[:, 0:2]                # bore axis - ball centre, x'y'
         z_B = A[:, 2] + ca.sqrt(self.L_pi ** 2 - ca.sum2(d_xy * d_xy))
@@ -235,11 +262,16 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
         e_z = ca.mtimes(R, ca.DM([0, 0, 1])).T             # shaft axis in O' (row)
         Om_rel = Om - ca.repmat(w * e_z, n, 1)             # piston relative to its socket
         Om_perp = Om_rel - rows_times(ca.sum2(Om_rel * zP), zP)
+        return dict(z_B=z_B, B=B, zP=zP, delta=delta, lam=lam, G=G, a_G=a_G, Om=Om,
+                    alpha=alpha, v_B=v_B, v_A=v_A, v_sl=v_sl, x=x, l_c=l_c, l_i=l_i, w=w,
+                    Om_rel=Om_rel, Om_perp=Om_perp)
 
-        # --- forces (Eq. 13-19)
+    def _forces(self, k, R):
+        """Weight, inertia, pressures, the bore gap and the friction (Eq. 13-19)."""
+        n, zP, v_sl, Om_perp = self.n_p, k["zP"], k["v_sl"], k["Om_perp"]
         g_O = ca.horzcat(self.g_x, self.g_y, self.g_z)
         F_g = ca.repmat(self.m_pi * ca.mtimes(g_O, R.T), n, 1)        # Eq. 13
-        F_t = -self.m_pi * a_G
+        F_t = -self.m_pi * k["a_G"]
         p_ch, p_ca = self.ch.p, self.case.p
         A_pi = math.pi / 4 * self.D_pi ** 2
         dp = p_ch - p_ca
@@ -256,7 +288,7 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
         A_ann = math.pi * ((self.D_pi + self.h_pi_cb) ** 2 - self.D_pi ** 2) / 4
         if self.viscous:
             mu = self.fluid.mu((p_ch + p_ca) / 2)
-            F_visc = piston_bore_viscous_force(self.D_pi, self.h_pi_cb, mu, l_c, dp, v_sl)
+            F_visc = piston_bore_viscous_force(self.D_pi, self.h_pi_cb, mu, k["l_c"], dp, v_sl)
             F_ann = -A_ann * dp
         else:
             F_visc = F_ann = ca.DM.zeros(n, 1)
@@ -268,24 +300,19 @@ class PistonSet(Component, type_name="bentaxis.PistonSet"):
         else:
             M_fr = ca.DM.zeros(n, 3)
         M_visc = -self.c_sj * Om_perp
+        return dict(F_g=F_g, F_t=F_t, F_prB=F_prB, F_prA=F_prA, F_fr=F_fr, F_visc=F_visc,
+                    F_ann=F_ann, F_c=F_c, N_c=N_c, M_fr=M_fr, M_visc=M_visc, A_pi=A_pi)
 
-        # --- port laws and equilibrium (Table 2)
-        m.eq(self.B.f[:, 2], F_visc + F_fr, "bore_axial")             # Eq. 17 + 19
-        m.eq(self.A.t, M_fr + M_visc, "joint_moment")                 # Eq. 18
-        m.eq(F_g + F_t + F_prB + self.A.f + self.B.f, 0, "eq23")      # Eq. 23
-        BG, BA = G - B, A - B
-        M_B = (cross_rows(BG, F_g + F_t) + cross_rows(BA, self.A.f) + self.A.t
-               - self.I_pi * alpha)
-        m.eq(M_B[:, 0:2], 0, "eq24")                                  # Eq. 24
-        m.eq(self.stroke.u, x, "stroke")
-        m.eq(self.v_sl.u, v_sl, "sliding_velocity")
-        m.eq(self.ch.m, 0, "ch_sensing")
-        m.eq(self.case.m, 0, "case_sensing")
-        rho_ca = self.fluid.rho(p_ca)
-        M_cl = piston_churning_moment(self.C_d, rho_ca, w, self.R_m, self.D_pi, l_i)
-        m.eq(self.drive.tau, -ca.sum1(M_cl), "churning")              # Eq. 20
-
-        # --- outputs
+    def _outputs(self, m, k, f, M_cl):
+        """Kinematics, forces, balancing factors (section 7.1) and powers."""
+        zP, z_B, x, w, v_sl, alpha = k["zP"], k["z_B"], k["x"], k["w"], k["v_sl"], k["alpha"]
+        delta, lam, Om, G, a_G, l_c, l_i = (k["delta"], k["lam"], k["Om"], k["G"], k["a_G"],
+                                           k["l_c"], k["l_i"])
+        v_B, v_A, Om_rel = k["v_B"], k["v_A"], k["Om_rel"]
+        F_g, F_t, F_prB, F_prA, A_pi = f["F_g"], f["F_t"], f["F_prB"], f["F_prA"], f["A_pi"]
+        F_visc, F_fr, F_ann, F_c, N_c = f["F_visc"], f["F_fr"], f["F_ann"], f["F_c"], f["N_c"]
+        M_fr, M_visc = f["M_fr"], f["M_visc"]
+        p_ch, p_ca = self.ch.p, self.case.p
         m.output("z_B", z_B, "m", "z' of the head centres B_i")
         m.output("x", x, "m", "strokes from inner dead centre")
         output3(m, "z_P", zP, "1", "piston axis")

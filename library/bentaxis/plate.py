@@ -56,23 +56,17 @@ import casadi as ca
 
 from hydrospice.components import Component, Param, Var
 from hydrospice.library.laws import (R_unit_O_to_Oprime, annular_sector_area,
-                                     annular_sector_centroid, cross_rows, servo_position,
-                                     spherical_zone_lateral_J, swivel_friction_moment)
+                                     annular_sector_centroid, cross_rows, radial_direction,
+                                     safe_div, servo_position, spherical_zone_lateral_J,
+                                     swivel_friction_moment)
 from hydrospice.ports import Frame, Hydraulic, SignalOut, Translational
 from hydrospice.ports.errors import ParameterError
 
-
-def _e(psi):
-    """Unit vector (1, 3) of the piston-angle convention: (-sin psi, cos psi, 0)."""
-    return ca.horzcat(-ca.sin(psi), ca.cos(psi), 0)
+from .geometry import SH7V55_GEOMETRY as GEOM
 
 
 def _zF(Fz):
     return ca.horzcat(0, 0, Fz)
-
-
-def _safe_div(a, b, eps=1e-9):
-    return ca.if_else(ca.fabs(b) > eps, a / ca.if_else(ca.fabs(b) > eps, b, 1.0), 0.0)
 
 
 class _PlateBody(Component):
@@ -83,14 +77,14 @@ class _PlateBody(Component):
     case = Hydraulic(doc="case pressure (no flow)")
     beta = SignalOut("rad", optional=True, doc="bent-axis angle (magnitude)")
 
-    L_vp = Param("m", 0.100, "z' of the block contact point (= block L_OM + L_cb)", min=0)
+    L_vp = Param("m", GEOM.L_vp, "z' of the block contact point (= block L_OM + L_cb)", min=0)
     t_vp = Param("m", 0.015, "plate thickness (rear face at L_vp + t_vp)", min=0)
     R_vp = Param("m", 0.055, "plate outer radius", min=0)
-    R_sph = Param("m", 0.100, "radius of the spherical front face (concave)", min=0)
-    R_1 = Param("m", 0.021, "inner land, inner radius", min=0)
-    R_2 = Param("m", 0.0235, "inner land outer radius = kidney inner radius", min=0)
-    R_3 = Param("m", 0.0325, "kidney outer radius = outer land inner radius", min=0)
-    R_4 = Param("m", 0.035, "outer land, outer radius", min=0)
+    R_sph = Param("m", GEOM.R_sph, "radius of the spherical front face (concave)", min=0)
+    R_1 = Param("m", GEOM.R_1, "inner land, inner radius", min=0)
+    R_2 = Param("m", GEOM.R_2, "inner land outer radius = kidney inner radius", min=0)
+    R_3 = Param("m", GEOM.R_3, "kidney outer radius = outer land inner radius", min=0)
+    R_4 = Param("m", GEOM.R_4, "outer land, outer radius", min=0)
     thA_start = Param("rad", math.radians(190.0), "kidney A first tip (piston angle)")
     thA_end = Param("rad", math.radians(350.0), "kidney A last tip")
     thB_start = Param("rad", math.radians(10.0), "kidney B first tip")
@@ -149,12 +143,12 @@ class _PlateBody(Component):
             psi = (a0 + a1) / 2
             for (a, b, Pk) in ((R1, R2, (P + pc) / 2), (R2, R3, P), (R3, R4, (P + pc) / 2)):
                 A = annular_sector_area(a, b, span)
-                r = annular_sector_centroid(a, b, span) * _e(psi) + _zF(z_f)
+                r = annular_sector_centroid(a, b, span) * radial_direction(psi) + _zF(z_f)
                 F = _zF(Pk * A)
                 F_push += F
                 M_push += cross_rows(r, F)
                 Jk = J[(a, b)]
-                Fl = Pk * 2 * ca.sin(span / 2) * Jk * _e(psi)
+                Fl = Pk * 2 * ca.sin(span / 2) * Jk * radial_direction(psi)
                 F_lat += Fl
                 M_lat += cross_rows(_zF(z_c + (b ** 3 - a ** 3) / (3 * Jk)), Fl)
         # case pressure inside R_1 and outside R_4 on the front (on the axis)
@@ -168,11 +162,11 @@ class _PlateBody(Component):
         M_pull = ca.SX.zeros(1, 3)
         first = ca.SX.zeros(1, 3)
         for psi, P in (((sA + eA) / 2, pA), ((sB + eB) / 2, pB)):
-            c = self.R_port * _e(psi) + _zF(z_r)
+            c = self.R_port * radial_direction(psi) + _zF(z_r)
             F = _zF(-(P * A_p + (P + pc) / 2 * A_s))
             F_pull += F
             M_pull += cross_rows(c, F)
-            first += (A_p + A_s) * self.R_port * _e(psi)
+            first += (A_p + A_s) * self.R_port * radial_direction(psi)
         A_rest = math.pi * self.R_vp ** 2 - 2 * (A_p + A_s)
         c_rest = -first / A_rest + _zF(z_r)
         F = _zF(-pc * A_rest)
@@ -214,7 +208,7 @@ class ValvePlateFixed(_PlateBody, type_name="bentaxis.ValvePlateFixed"):
     OH_5 x F_co_vp + (0, 0, M_co_vp_z) = 0, with H_5 = (x_H5, y_H5, L_vp + t_vp) on the rear
     face: 6 equations, 6 unknowns (x_H5, y_H5 = moment / F_co_vp,z': the cover's axial
     reaction must not vanish). Outputs beta0 on ``beta``. See the module docstring."""
-    beta0 = Param("rad", math.radians(25.0), "bent-axis angle of the unit (magnitude)",
+    beta0 = Param("rad", GEOM.beta_max, "bent-axis angle of the unit (magnitude)",
                   min=0, max=math.pi / 2)
     F_co_vp = Var("N", 0.0, "cover reaction on the plate", size=3, fixed=False, nominal=1e3)
     x_H5 = Var("m", 0.0, "H_5 x' (rear face)", fixed=False, nominal=0.01)
@@ -338,8 +332,8 @@ class ValvePlateVariable(_PlateBody, type_name="bentaxis.ValvePlateVariable"):
         m.output("M_fr_x", -Q_fr, "N*m", "Eq. 35, x' component on the plate")
         m.output("M_x_sum", M_sum[0], "N*m", "sum of the x' moments but friction")
         m.output("x_servo", self.servo.x, "m", "servo position (Eq. 34)")
-        m.output("H3", ca.horzcat(_safe_div(self.r_OK * F[0] - self.M_co_vp_y, F[2]),
-                                  _safe_div(self.r_OK * F[1], F[2]), self.r_OK), "m",
+        m.output("H3", ca.horzcat(safe_div(self.r_OK * F[0] - self.M_co_vp_y, F[2]),
+                                  safe_div(self.r_OK * F[1], F[2]), self.r_OK), "m",
                  "point of the cover reaction on the plane z' = |OK'|")
 
     def bind(self, table, fluid=None):

@@ -39,7 +39,7 @@ and kidney A the compression stroke.
   length), A = pi r^2 + 2 r L for L >= 0, the lens of the two end circles for -2r < L < 0,
   0 beyond; C1 in L. L itself, a min minus a max, has corners where the opening starts or
   stops being inside the kidney (the trapezoid corners of a timing table): there the min
-  and max are rounded over the arc length ``edge_round`` (C1 blend ``laws.smooth_pos``,
+  and max are rounded over the arc length ``edge_round`` (``laws.smooth_min``, ``smooth_max``,
   exact outside it, a rounded edge in reality). The area is thus C1 in phi: smooth opening
   and closing, no kink. Full opening (opening inside the kidney by more than edge_round):
   A_full = pi r^2 + 2 r (L_c - 2r).
@@ -69,11 +69,13 @@ import casadi as ca
 import numpy as np
 
 from hydrospice.components import Component, Param, Var
-from hydrospice.library.laws import (orifice_mass_flow, periodic_table, slot_overlap_area,
-                                     smooth_pos, smooth_ramp)
+from hydrospice.library.laws import (orifice_mass_flow, periodic_table, reference_density,
+                                     slot_overlap_area, smooth_max, smooth_min, smooth_ramp)
 from hydrospice.ports import Hydraulic, SignalIn
 from hydrospice.ports.errors import ParameterError
 from hydrospice.ports.units import parse_quantity
+
+from .geometry import SH7V55_GEOMETRY as GEOM
 
 #: fraction of a constant-section groove over which its section builds up
 CONSTANT_NOTCH_RAMP = 0.1
@@ -86,19 +88,9 @@ def _wrap(a):
     return a - 2 * math.pi * ca.floor((a + math.pi) / (2 * math.pi))
 
 
-def _smin(a, b, w):
-    """C1 min(a, b): exact when |a - b| >= w, rounded (by at most 0.15 w) in between."""
-    return a - smooth_pos(a - b, w)
-
-
-def _smax(a, b, w):
-    """C1 max(a, b), the mirror image of ``_smin``."""
-    return a + smooth_pos(b - a, w)
-
-
 class _ValvePlate(Component):
     """Common ports and orifice equations of the valve plates (see the module docstring)."""
-    n_p = Param("1", 7, "number of pistons (chambers)", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons (chambers)", structural=True, min=1)
     A = Hydraulic(doc="port-A volume side")
     B = Hydraulic(doc="port-B volume side")
     cA = Hydraulic("n_p", doc="chamber side of the port-A openings")
@@ -128,7 +120,7 @@ class _ValvePlate(Component):
         m.eq(self.B.m, ca.sum1(m_B), "massB")
         m.eq(self.cA.m, m_A, "flowA")
         m.eq(self.A.m, -ca.sum1(m_A), "massA")
-        rho0 = getattr(f, "rho0", None)
+        rho0 = reference_density(f)
         m.output("A_A", A_A, "m^2", "opening areas chamber i - port A")
         m.output("A_B", A_B, "m^2", "opening areas port B - chamber i")
         if rho0 is not None:
@@ -211,7 +203,7 @@ class ValvePlateGeometry(_ValvePlate, type_name="bentaxis.ValvePlateGeometry"):
     ahead of / behind each kidney. See the module docstring."""
     notch_shape = Param("1", "triangular", "relief-groove section: triangular | constant",
                         structural=True, choices=("triangular", "constant"))
-    R_p = Param("m", 0.0328, "pitch radius of the ports", min=1e-6)
+    R_p = Param("m", GEOM.R_A, "pitch radius of the ports", min=1e-6)
     w_k = Param("m", 8.28e-3, "valve-plate kidney width", min=1e-9)
     w_c = Param("m", 8.28e-3, "cylinder-block opening width", min=1e-9)
     L_c = Param("m", 11.45e-3, "cylinder-block opening length (tip to tip, arc)", min=1e-9)
@@ -262,7 +254,7 @@ class ValvePlateGeometry(_ValvePlate, type_name="bentaxis.ValvePlateGeometry"):
             mid = (th_s + th_e) / 2
             hk = (th_e - th_s) / 2 * R - r       # half centre segment of the kidney (arc)
             d = _wrap(phi - mid) * R             # opening centre relative to kidney centre
-            L = _smin(hk, d + hc, e) - _smax(-hk, d - hc, e)
+            L = smooth_min(hk, d + hc, e) - smooth_max(-hk, d - hc, e)
             A = slot_overlap_area(L, r)
             for end, sgn in (("lead", 1), ("trail", -1)):
                 Ln, An = g[f"notch{X}_{end}_len"], g[f"notch{X}_{end}_area"]

@@ -16,6 +16,7 @@ The oil's density and viscosity are the fluid's at the case pressure p_case.
 from __future__ import annotations
 
 from hydrospice.components import Component, Param
+from hydrospice.library.bentaxis.geometry import SH7V55_GEOMETRY as GEOM
 from hydrospice.library.laws import block_churning_moment, piston_churning_moment
 from hydrospice.ports import Rotary
 
@@ -25,10 +26,10 @@ from ._common import torque_loss
 class PistonChurning(Component, type_name="effects.PistonChurning"):
     """Churning of the n_p pistons in the case oil, Eq. 20: M = n_p C_d rho w|w| R_m^3 D l / 2."""
     flange = Rotary(doc="the shaft node (unit.shaft)")
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
     C_d = Param("1", 0.0, "drag coefficient of a piston", min=0)
-    R_m = Param("m", 0.0328, "radius of the pistons' path", min=1e-6)
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
+    R_m = Param("m", GEOM.R_A, "radius of the pistons' path", min=1e-6)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
     l = Param("m", 0.030, "length of the piston outside the block (in the case oil)", min=0)
     p_case = Param("Pa", 1e5, "case pressure (oil density)", min=0)
 
@@ -42,7 +43,7 @@ class BlockChurning(Component, type_name="effects.BlockChurning"):
     """Churning of the cylinder block in the case oil, Eq. 33 (viscous shear across h_ca)."""
     flange = Rotary(doc="the shaft node (unit.shaft)")
     D_cb = Param("m", 0.090, "outer diameter of the cylinder block", min=1e-6)
-    L_cb = Param("m", 0.070, "length of the cylinder block", min=0)
+    L_cb = Param("m", GEOM.L_cb, "length of the cylinder block", min=0)
     h_ca = Param("m", 0.02, "radial clearance block / casing", min=1e-7)
     p_case = Param("Pa", 1e5, "case pressure (oil viscosity)", min=0)
 

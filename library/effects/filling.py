@@ -26,8 +26,9 @@ import math
 import casadi as ca
 
 from hydrospice.components import Component, Param
-from hydrospice.library.laws import (geometric_displacement, orifice_mass_flow, smooth_pos,
-                                     smooth_ramp)
+from hydrospice.library.bentaxis.geometry import SH7V55_GEOMETRY as GEOM
+from hydrospice.library.laws import (geometric_displacement, orifice_mass_flow,
+                                     reference_density, smooth_pos, smooth_ramp)
 from hydrospice.ports import Hydraulic, Rotary
 
 
@@ -36,10 +37,10 @@ class IncompleteFilling(Component, type_name="effects.IncompleteFilling"):
     A = Hydraulic(doc="port A of the unit")
     B = Hydraulic(doc="port B of the unit")
     flange = Rotary(doc="the shaft node (speed only, no torque)")
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
-    R_A = Param("m", 0.0328, "pitch radius of the ball joints", min=1e-6)
-    beta = Param("rad", math.radians(25.0), "bent-axis angle (follows the displacement)",
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
+    R_A = Param("m", GEOM.R_A, "pitch radius of the ball joints", min=1e-6)
+    beta = Param("rad", GEOM.beta_max, "bent-axis angle (follows the displacement)",
                  min=-math.pi / 2, max=math.pi / 2)
     A_s = Param("m^2", 1.0, "effective area of the suction path", min=1e-12)
     Cq = Param("1", 0.7, "discharge coefficient of the suction path", min=1e-6)
@@ -65,7 +66,7 @@ class IncompleteFilling(Component, type_name="effects.IncompleteFilling"):
         m.eq(self.A.m, mA, "flow_A")
         m.eq(self.A.m + self.B.m, 0, "mass")
         m.eq(self.flange.tau, 0, "no_torque")
-        rho0 = getattr(self.fluid, "rho0", None)
+        rho0 = reference_density(self.fluid)
         if rho0 is not None:
             m.output("Q_loss", m_loss / rho0, "m^3/s", "flow not delivered (mass / rho0)")
         m.output("filling", 1 - m_loss / (m_th + 1e-30), "1", "filling ratio")

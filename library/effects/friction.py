@@ -1,7 +1,7 @@
 """Friction losses on the shaft of a unit, as torques taken from the shaft node.
 
 * ``effects.ShaftSealFriction``: radial lip seal, T = T0 tanh(w / w_s) + c_w w
-  (``laws.shaft_seal_moment``): a constant part from the lip's radial load and a part that
+  (``laws.friction_torque``): a constant part from the lip's radial load and a part that
   grows with the sliding speed. Acts on eta_hm; its relative weight grows with speed for the
   c_w part and falls with pressure (the theoretical torque grows with dp).
 * ``effects.PressureLoadFriction``: Coulomb friction at the piston / bore contacts and the
@@ -24,8 +24,9 @@ from __future__ import annotations
 import math
 
 from hydrospice.components import Component, Param
-from hydrospice.library.laws import (bent_axis_bearing_loads, geometric_displacement,
-                                     pressure_load_friction_moment, shaft_seal_moment,
+from hydrospice.library.bentaxis.geometry import SH7V55_GEOMETRY as GEOM, SKF_TAPERED_ROLLER as SKF
+from hydrospice.library.laws import (bent_axis_bearing_loads, friction_torque,
+                                     geometric_displacement, pressure_load_friction_moment,
                                      skf_tapered_friction_moments, smooth_sign,
                                      tapered_pair_axial_loads)
 from hydrospice.ports import Hydraulic, Rotary
@@ -41,15 +42,15 @@ class ShaftSealFriction(Component, type_name="effects.ShaftSealFriction"):
     w_s = Param("rad/s", 0.1, "regularisation speed of the smooth sign", min=1e-12)
 
     def equations(self, m):
-        torque_loss(m, self.flange, shaft_seal_moment(self.T0, self.c_w, self.flange.w,
-                                                      self.w_s))
+        torque_loss(m, self.flange, friction_torque(self.T0, self.c_w, self.flange.w,
+                                                    self.w_s))
 
 
 class _Geometry:
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
-    R_A = Param("m", 0.0328, "pitch radius of the ball joints", min=1e-6)
-    beta = Param("rad", math.radians(25.0), "bent-axis angle (follows the displacement)",
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
+    R_A = Param("m", GEOM.R_A, "pitch radius of the ball joints", min=1e-6)
+    beta = Param("rad", GEOM.beta_max, "bent-axis angle (follows the displacement)",
                  min=-math.pi / 2, max=math.pi / 2)
 
 
@@ -73,18 +74,18 @@ class BearingFriction(Component, type_name="effects.BearingFriction"):
     flange = Rotary(doc="the shaft node (unit.shaft)")
     A = Hydraulic(doc="senses the pressure of port A (no flow)")
     B = Hydraulic(doc="senses the pressure of port B (no flow)")
-    n_p = Param("1", 7, "number of pistons", structural=True, min=1)
-    D_pi = Param("m", 0.020, "piston diameter", min=1e-6)
-    beta = Param("rad", math.radians(25.0), "bent-axis angle (follows the displacement)",
+    n_p = Param("1", GEOM.n_p, "number of pistons", structural=True, min=1)
+    D_pi = Param("m", GEOM.D_pi, "piston diameter", min=1e-6)
+    beta = Param("rad", GEOM.beta_max, "bent-axis angle (follows the displacement)",
                  min=-math.pi / 2, max=math.pi / 2)
     f_roll = Param("1", 0.0, "rolling friction coefficient (SKF phi_ish phi_rs)", min=0)
     mu_sl = Param("1", 0.0, "sliding friction coefficient (SKF: 0.002 full film)", min=0)
     d_m = Param("m", 0.060, "mean diameter of the bearings", min=1e-6)
-    Y = Param("1", 1.6, "axial factor Y of the bearings", min=1e-6)
-    R1 = Param("1", 1.76e-6, "SKF geometry constant R1 (tapered roller series)", min=0)
-    R2 = Param("1", 10.9, "SKF geometry constant R2", min=0)
-    S1 = Param("1", 0.017, "SKF geometry constant S1", min=0)
-    S2 = Param("1", 2.0, "SKF geometry constant S2", min=0)
+    Y = Param("1", SKF.Y, "axial factor Y of the bearings", min=1e-6)
+    R1 = Param("1", SKF.R1, "SKF geometry constant R1 (tapered roller series)", min=0)
+    R2 = Param("1", SKF.R2, "SKF geometry constant R2", min=0)
+    S1 = Param("1", SKF.S1, "SKF geometry constant S1", min=0)
+    S2 = Param("1", SKF.S2, "SKF geometry constant S2", min=0)
     p_b = Param("Pa", 1e5, "pressure of the bearings' oil (its viscosity: the fluid's)", min=0)
     w_s = Param("rad/s", 0.1, "regularisation speed of the smooth sign", min=1e-12)
 
@@ -93,7 +94,7 @@ class BearingFriction(Component, type_name="effects.BearingFriction"):
         w = self.flange.w
         F_r, F_a = bent_axis_bearing_loads(self.B.p - self.A.p, self.n_p, self.D_pi, self.beta)
         Fa1, Fa2 = tapered_pair_axial_loads(F_r / 2, F_r / 2, F_a, self.Y)
-        nu = self.fluid.mu(self.p_b) / self.fluid.rho(self.p_b)
+        nu = self.fluid.nu(self.p_b)
         n_rpm = w * 30 / math.pi
         M = 0
         for Fa in (Fa1, Fa2):

@@ -23,8 +23,11 @@ high-pressure one leaks). Integrals ``mass_A``, ``mass_B`` (mass taken at A and 
 from __future__ import annotations
 
 from hydrospice.components import Component, Param
+import casadi as ca
+
 from hydrospice.library.laws import (elastic_gap_leakage_factor, heated_viscosity_factor,
-                                     laminar_mass_flow, throttling_temperature_rise)
+                                     laminar_mass_flow, reference_density,
+                                     throttling_temperature_rise)
 from hydrospice.ports import Hydraulic
 
 
@@ -47,7 +50,7 @@ class _ExtraLeakage(Component):
         m.eq(self.A.m, mA, "flow_A")
         m.eq(self.B.m, mB, "flow_B")
         m.eq(self.case.m, -(mA + mB), "flow_case")
-        rho0 = getattr(self.fluid, "rho0", None)
+        rho0 = reference_density(self.fluid)
         if rho0 is not None:
             m.output("Q", (mA + mB) / rho0, "m^3/s", "extra leakage into the case (mass / rho0)")
         m.integral("mass_A", mA, "kg", "mass taken at port A")
@@ -72,6 +75,5 @@ class HeatedGapLeakage(_ExtraLeakage, type_name="effects.HeatedGapLeakage"):
 
     def factor(self, dp):
         rho = self.fluid.rho(self.case.p)
-        import casadi as ca
         dT = self.xi * throttling_temperature_rise(ca.fmax(dp, 0), rho, self.c_p)
         return heated_viscosity_factor(self.alpha, dT) - 1

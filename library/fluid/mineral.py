@@ -32,7 +32,8 @@ Mixture (homogeneous, no slip, no dissolution kinetics):
 
     v(p) = (1 - c) / rho_l(p_g) + c R_air T / p_g,   rho = 1 / v,
 
-where p_g = p_min * h(p / p_min), h(z) = (z + sqrt(z^2 + 4)) / 2, is a smooth max(p, 0):
+where p_g = p_min * h(p / p_min), h(z) = (z + sqrt(z^2 + 4)) / 2, is a smooth max(p, 0)
+(``laws.smooth_floor``):
 p_g = p (to ~p_min^2/p, 0.1 Pa at 1 bar) for p >> p_min, p_g(0) = p_min, and
 p_g -> p_min^2 / |p| > 0 as p -> -inf. Hence:
 
@@ -104,6 +105,7 @@ import math
 import casadi as ca
 
 from hydrospice.components import Medium, Param
+from hydrospice.library.laws import smooth_floor, softplus
 from hydrospice.ports.errors import ParameterError
 
 #: specific gas constant of dry air, J/(kg K)
@@ -113,24 +115,6 @@ BARUS_MAX_EXPONENT = 20.0
 _T40 = 313.15
 _T100 = 373.15
 _LN10 = math.log(10.0)
-
-
-def _softplus(z):
-    """log(1 + exp(z)) without overflow for any z (smooth)."""
-    return ca.fmax(z, 0) + ca.log1p(ca.exp(-ca.fabs(z)))
-
-
-def smooth_floor(p, p_min):
-    """Smooth max(p, 0): p_min * h(p/p_min), h(z) = (z + sqrt(z^2 + 4))/2.
-
-    Strictly increasing, positive for all p, equal to p_min at p = 0, to p + p_min^2/p for
-    p >> p_min and to p_min^2/|p| for p << -p_min. Written in its two algebraically equal
-    forms (no cancellation on either side), so it is accurate and C-infinity everywhere.
-    Returns (p_g, q) with q = sqrt(p^2 + 4 p_min^2), so that d p_g/dp = p_g / q.
-    """
-    q = ca.sqrt(p * p + 4 * p_min * p_min)
-    pg = ca.if_else(p >= 0, (p + q) / 2, 2 * p_min * p_min / (q - p))
-    return pg, q
 
 
 class MineralOil(Medium, type_name="fluid.MineralOil"):
@@ -233,5 +217,5 @@ class MineralOil(Medium, type_name="fluid.MineralOil"):
     def mu(self, p):
         pg, _ = smooth_floor(p, self.p_min)
         e = self.alpha * (pg - self.p_ref)
-        e = BARUS_MAX_EXPONENT - _softplus(BARUS_MAX_EXPONENT - e)   # smooth min(e, cap)
+        e = BARUS_MAX_EXPONENT - softplus(BARUS_MAX_EXPONENT - e)   # smooth min(e, cap)
         return self.nu_walther() * self._rho_liquid_ref() * ca.exp(e)

@@ -19,11 +19,11 @@
   forces.
 """
 from hydrospice.components import Component, Param
-from hydrospice.library.laws import orifice_mass_flow, smooth_ramp
+from hydrospice.library.laws import orifice_mass_flow, smooth_ramp, volumetric_flow
 from hydrospice.ports import Hydraulic, SignalIn, SignalOut
 from hydrospice.ports.errors import ParameterError
 
-from ._common import orifice_branch, volumetric
+from ._common import orifice_branch
 
 
 class PressureSensor(Component, type_name="hydraulic.PressureSensor"):
@@ -83,7 +83,7 @@ class ControlValve3Way(Component, type_name="hydraulic.ControlValve3Way"):
         m.eq(self.A.m, m_AT - m_PA, "flow_A")
         m.output("A_PA", A_PA, "m^2", "opening P -> A")
         m.output("A_AT", A_AT, "m^2", "opening A -> T")
-        m.output("Q_PA", volumetric(self.fluid, m_PA, self.fluid.rho(self.P.p)), "m^3/s",
+        m.output("Q_PA", volumetric_flow(self.fluid, m_PA, self.fluid.rho(self.P.p)), "m^3/s",
                  "flow P -> A")
-        m.output("Q_AT", volumetric(self.fluid, m_AT, self.fluid.rho(self.A.p)), "m^3/s",
+        m.output("Q_AT", volumetric_flow(self.fluid, m_AT, self.fluid.rho(self.A.p)), "m^3/s",
                  "flow A -> T")

@@ -16,11 +16,9 @@ Like Simcenter Amesim's laminar orifice / annular leakage submodels. Works for a
 width n (n parallel identical gaps).
 """
 from hydrospice.components import Component, Param
-from hydrospice.library.laws import annular_gap_K, laminar_mass_flow
+from hydrospice.library.laws import annular_gap_K, laminar_mass_flow, volumetric_flow
 from hydrospice.ports import Hydraulic
 from hydrospice.ports.errors import ParameterError
-
-from ._common import volumetric
 
 
 class LaminarGap(Component, type_name="hydraulic.LaminarGap"):
@@ -52,6 +50,6 @@ class LaminarGap(Component, type_name="hydraulic.LaminarGap"):
         mdot = laminar_mass_flow(self.fluid, self.a.p, self.b.p, K)
         m.eq(self.a.m, mdot, "flow")
         m.eq(self.a.m + self.b.m, 0, "mass")
-        m.output("Q", volumetric(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
+        m.output("Q", volumetric_flow(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
                  "volumetric flow a -> b")
         m.output("K_eff", K + 0 * self.a.p, "m^3", "geometric factor in use")

@@ -31,18 +31,14 @@ Q_th = V_g |w_f| / 2 pi, and eta_hm = eta_t / eta_v. The integrals E_hyd, E_mech
 import casadi as ca
 
 from hydrospice.components import Component, Param, Var
+from hydrospice.library.laws import safe_div, volumetric_flow
 from hydrospice.ports import Hydraulic, Rotary
-
-
-def _ratio(a, b, eps):
-    """a / b, 0 where |b| < eps."""
-    return ca.if_else(ca.fabs(b) > eps, a / ca.if_else(ca.fabs(b) > eps, b, 1.0), 0.0)
 
 
 def _power_ratio(a, b, eps):
     """a / b where both powers exceed eps in magnitude (else 0: no efficiency is defined
     while a unit passes through zero speed or zero pressure)."""
-    return ca.if_else(ca.fabs(a) > eps, _ratio(a, b, eps), 0.0)
+    return ca.if_else(ca.fabs(a) > eps, safe_div(a, b, eps), 0.0)
 
 
 class EfficiencyMeter(Component, type_name="hydraulic.EfficiencyMeter"):
@@ -62,13 +58,12 @@ class EfficiencyMeter(Component, type_name="hydraulic.EfficiencyMeter"):
     w_f = Var("rad/s", 0.0, "mean speed", nominal=100.0)
 
     def equations(self, m):
-        rho0 = self.fluid.rho0 if hasattr(self.fluid, "rho0") else self.fluid.rho(self.hp_a.p)
         m.eq(self.hp_a.p, self.hp_b.p, "pressure")
         m.eq(self.hp_a.m + self.hp_b.m, 0, "mass")
         m.eq(self.lp.m, 0, "tap")
         m.eq(self.s_a.phi, self.s_b.phi, "angle", kind="connection")
         m.eq(self.s_a.tau + self.s_b.tau, 0, "torque")
-        Q = self.hp_a.m / rho0
+        Q = volumetric_flow(self.fluid, self.hp_a.m, self.fluid.rho(self.hp_a.p))
         dp = self.hp_a.p - self.lp.p
         w = self.s_a.w
         P_hyd = dp * Q
@@ -89,11 +84,11 @@ class EfficiencyMeter(Component, type_name="hydraulic.EfficiencyMeter"):
         m.output("P_mech", P_mech, "W", "mechanical power tau w")
         m.output("eta_t", eta_t, "1", "total efficiency (means over ~tau_f)")
         Q_th = self.V_g * ca.fabs(self.w_f)
-        eta_v = ca.if_else(pump, _ratio(ca.fabs(self.Q_f), Q_th, 1e-12),
-                           _ratio(Q_th, ca.fabs(self.Q_f), 1e-12))
+        eta_v = ca.if_else(pump, safe_div(ca.fabs(self.Q_f), Q_th, 1e-12),
+                           safe_div(Q_th, ca.fabs(self.Q_f), 1e-12))
         m.output("eta_v", ca.if_else(same, eta_v, 0), "1",
                  "volumetric efficiency (V_g > 0; means over ~tau_f)")
-        m.output("eta_hm", ca.if_else(same, _ratio(eta_t, eta_v, 1e-9), 0), "1",
+        m.output("eta_hm", ca.if_else(same, safe_div(eta_t, eta_v, 1e-9), 0), "1",
                  "hydro-mechanical efficiency eta_t / eta_v")
         m.integral("E_hyd", P_hyd, "J", "hydraulic energy dp Q passed a -> b")
         m.integral("E_mech", P_mech, "J", "mechanical energy passed a -> b")

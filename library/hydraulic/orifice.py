@@ -5,7 +5,7 @@ laminar to the turbulent regime at the critical flow number lambda_crit). Works 
 port width: a width-n orifice is n orifices in parallel branches.
 """
 from hydrospice.components import Component, Param
-from hydrospice.library.laws import orifice_mass_flow
+from hydrospice.library.laws import orifice_mass_flow, volumetric_flow
 from hydrospice.ports import Hydraulic
 
 
@@ -23,5 +23,5 @@ class Orifice(Component, type_name="hydraulic.Orifice"):
                                  self.lambda_crit)
         m.eq(self.a.m, mdot, "flow")
         m.eq(self.a.m + self.b.m, 0, "mass")
-        m.output("Q", mdot / self.fluid.rho0 if hasattr(self.fluid, "rho0") else mdot,
-                 "m^3/s", "volumetric flow a -> b at reference density")
+        m.output("Q", volumetric_flow(self.fluid, mdot, self.fluid.rho(self.a.p)), "m^3/s",
+                 "volumetric flow a -> b at reference density")

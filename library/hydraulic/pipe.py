@@ -28,10 +28,8 @@ import math
 
 from hydrospice.components import Component, Param, Var
 from hydrospice.library.laws import (laminar_mass_flow, laminar_pressure_drop,
-                                     poiseuille_pipe_K)
+                                     poiseuille_pipe_K, volumetric_flow)
 from hydrospice.ports import Hydraulic
-
-from ._common import volumetric
 
 
 class Pipe(Component, type_name="hydraulic.Pipe"):
@@ -62,5 +60,5 @@ class Pipe(Component, type_name="hydraulic.Pipe"):
                  "momentum")
         else:
             m.eq(self.mdot, laminar_mass_flow(f, self.p_a, self.p_b, K), "friction")
-        m.output("Q", volumetric(f, self.mdot, f.rho(self.p_a)), "m^3/s",
+        m.output("Q", volumetric_flow(f, self.mdot, f.rho(self.p_a)), "m^3/s",
                  "volumetric flow a -> b")

@@ -23,9 +23,8 @@ ch. 2; Amesim's PU001/MO001.
 """
 import math
 
-import casadi as ca
-
 from hydrospice.components import Component, Param
+from hydrospice.library.laws import upstream
 from hydrospice.ports import Hydraulic, Rotary, SignalIn
 
 
@@ -40,7 +39,7 @@ class IdealPumpMotor(Component, type_name="hydraulic.IdealPumpMotor"):
     def equations(self, m):
         Dx = self.D * self.frac.u
         Q = Dx * self.shaft.w
-        rho_in = ca.if_else(Q >= 0, self.fluid.rho(self.a.p), self.fluid.rho(self.b.p))
+        rho_in = upstream(Q, self.fluid.rho(self.a.p), self.fluid.rho(self.b.p))
         m.eq(self.a.m, rho_in * Q, "flow")
         m.eq(self.a.m + self.b.m, 0, "mass")
         m.eq(self.shaft.tau, Dx * (self.b.p - self.a.p), "torque")

@@ -1,6 +1,6 @@
 """Ideal pressure and flow sources, and the tank."""
 from hydrospice.components import Component, Param
-from hydrospice.ports import Hydraulic, SignalIn
+from hydrospice.ports import Hydraulic
 
 
 class PressureSource(Component, type_name="hydraulic.PressureSource"):

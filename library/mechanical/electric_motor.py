@@ -43,8 +43,6 @@ k = T_b / T_n give s_b = s_n (k + sqrt(k^2 - 1)) (Kloss at s_n). Defaults: a 30 
 4-pole, 50 Hz IE3 motor (1475 rpm, T_n = 194 N m, T_b / T_n = 2.9, J = 0.32 kg m^2, typical
 of catalogue data for frame 200L): s_n = 0.0167, s_b = 0.094, T_b = 563 N m.
 """
-import casadi as ca
-
 from hydrospice.components import Component, Param, Var
 from hydrospice.ports import Rotary, SignalIn
 from hydrospice.ports.errors import ParameterError

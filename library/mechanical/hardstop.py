@@ -7,29 +7,21 @@ along +x is
 
     F = c p(delta_lo) - d v s(delta_lo)  -  [c p(delta_hi) + d v s(delta_hi)]
 
-where p(delta) = (delta + sqrt(delta^2 + eps^2)) / 2 is a smooth max(delta, 0) (C-infinity;
-p(0) = eps/2, p = delta + eps^2/(4 delta) + ... in contact, p ~ eps^2 / (4 |delta|) in free
-travel, so the stop exerts c eps^2/(4 |delta|) far from contact: negligible for a small eps)
-and s(delta) = (1 + tanh(delta / eps)) / 2 a smooth step that switches the damping on only in
-contact. The stop takes -F through its flange: flange.f = -F. eps is a numerical
-regularisation length, small against the expected penetration (~ m g / c for a resting
-body). Kelvin-Voigt damping can pull briefly at separation (F < 0 while leaving); choose d
-below the critical 2 sqrt(c m) if that matters.
+(``laws.penalty_stop_force``), where p(delta) = (delta + sqrt(delta^2 + eps^2)) / 2
+(``laws.hyperbolic_pos``) is a smooth max(delta, 0) (C-infinity; p(0) = eps/2,
+p = delta + eps^2/(4 delta) + ... in contact, p ~ eps^2 / (4 |delta|) in free travel, so the
+stop exerts c eps^2/(4 |delta|) far from contact: negligible for a small eps) and
+s(delta) = (1 + tanh(delta / eps)) / 2 (``laws.tanh_step``) a smooth step that switches the
+damping on only in contact. (Not ``laws.end_stop_force``, the C1 stop of the valves and the
+servo piston: that one is exactly zero in free travel.) The stop takes -F through its
+flange: flange.f = -F. eps is a numerical regularisation length, small against the expected
+penetration (~ m g / c for a resting body). Kelvin-Voigt damping can pull briefly at
+separation (F < 0 while leaving); choose d below the critical 2 sqrt(c m) if that matters.
 """
-import casadi as ca
-
 from hydrospice.components import Component, Param
+from hydrospice.library.laws import penalty_stop_force
 from hydrospice.ports import Translational
 from hydrospice.ports.errors import ParameterError
-
-
-def smooth_penetration(delta, eps):
-    """Smooth max(delta, 0) over the length eps: (delta + sqrt(delta^2 + eps^2)) / 2."""
-    return 0.5 * (delta + ca.sqrt(delta * delta + eps * eps))
-
-
-def smooth_step(delta, eps):
-    return 0.5 * (1 + ca.tanh(delta / eps))
 
 
 class HardStop(Component, type_name="mechanical.HardStop"):
@@ -46,9 +38,7 @@ class HardStop(Component, type_name="mechanical.HardStop"):
             raise ParameterError("x_min must be below x_max", component=self.name, item="x_min")
 
     def equations(self, m):
-        x, v = self.flange.x, self.flange.v
-        lo, hi = self.x_min - x, x - self.x_max
-        F_lo = self.c * smooth_penetration(lo, self.eps) - self.d * v * smooth_step(lo, self.eps)
-        F_hi = self.c * smooth_penetration(hi, self.eps) + self.d * v * smooth_step(hi, self.eps)
-        m.eq(self.flange.f, -(F_lo - F_hi), "contact")
-        m.output("F", F_lo - F_hi, "N", "contact force on the body along +x")
+        F = penalty_stop_force(self.flange.x, self.flange.v, self.x_min, self.x_max, self.c,
+                               self.d, self.eps)
+        m.eq(self.flange.f, -F, "contact")
+        m.output("F", F, "N", "contact force on the body along +x")

@@ -25,6 +25,7 @@ their start values are then only guesses and are not checked.
 """
 from hydrospice.components import Component, Param, Var
 from hydrospice.ports import Rotary
+from hydrospice.ports.errors import ParameterError
 
 
 class Inertia(Component, type_name="mechanical.Inertia"):
@@ -38,7 +39,6 @@ class Inertia(Component, type_name="mechanical.Inertia"):
     w = Var("rad/s", "w0", "angular speed of the body", fixed=False)
 
     def validate(self):
-        from hydrospice.ports.errors import ParameterError
         if self.values["J"] <= 0:
             raise ParameterError("the moment of inertia must be positive", component=self.name,
                                  item="J")

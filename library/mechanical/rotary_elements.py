@@ -18,10 +18,10 @@ T_c (1 - tanh(3)) = 0.5 % for |w_rel| > 3 w_s; below, the element acts like a ve
 viscous damper of slope T_c / w_s, so a body under a torque below T_c creeps at
 w ~ w_s * artanh(T / T_c) instead of sticking. Pick w_s well below the speeds of interest;
 a small w_s makes the model stiff (the BDF handles it, with short steps at reversals).
+The law is ``laws.friction_torque`` (also the shaft seals' law).
 """
-import casadi as ca
-
 from hydrospice.components import Component, Param
+from hydrospice.library.laws import friction_torque
 from hydrospice.ports import Rotary
 
 
@@ -53,11 +53,6 @@ class RotaryDamper(Component, type_name="mechanical.RotaryDamper"):
         m.output("P_loss", tau * (self.a.w - self.b.w), "W", "dissipated power")
 
 
-def smooth_friction(w_rel, T_c, w_s, d):
-    """T_c tanh(w_rel / w_s) + d w_rel: Coulomb friction regularised over the speed w_s."""
-    return T_c * ca.tanh(w_rel / w_s) + d * w_rel
-
-
 class RotaryFriction(Component, type_name="mechanical.RotaryFriction"):
     """Coulomb + viscous friction, tanh-regularised: tau_a = T_c tanh(w_rel/w_s) + d w_rel."""
     a = Rotary()
@@ -68,7 +63,7 @@ class RotaryFriction(Component, type_name="mechanical.RotaryFriction"):
 
     def equations(self, m):
         w_rel = self.a.w - self.b.w
-        tau = smooth_friction(w_rel, self.T_c, self.w_s, self.d)
+        tau = friction_torque(self.T_c, self.d, w_rel, self.w_s)
         m.eq(self.a.tau, tau, "friction")
         m.eq(self.a.tau + self.b.tau, 0, "balance")
         m.output("tau", tau, "N*m", "friction torque (taken from a)")
