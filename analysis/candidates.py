@@ -21,7 +21,7 @@ import itertools
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from scipy.optimize import lsq_linear
@@ -29,9 +29,12 @@ from scipy.optimize import lsq_linear
 from hydrospice.components import lookup
 from hydrospice.ports.errors import HydrospiceError
 
-from .compare import Comparison, RigModel
+from .compare import Comparison
 from .effects_catalog import Candidate
 from .fit import Baseline, FitResult, FreeParam, Problem, chi2_crit, param_unit
+
+if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
+    from .compare import RigModel
 
 BIC_GAIN = 10.0          # "very strong" evidence (Kass & Raftery 1995)
 

@@ -18,6 +18,7 @@ import fnmatch
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -27,7 +28,10 @@ from scipy.stats import chi2
 from hydrospice.ports.errors import HydrospiceError
 from hydrospice.ports.units import convert, parse_quantity
 
-from .compare import CHANNELS, Comparison, Measurements, RigModel, measured_channels
+from .compare import CHANNELS, Comparison, Measurements, measured_channels
+
+if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
+    from .compare import RigModel
 
 FD_STEP = 0.02           # finite-difference step in the normalised parameter space [0, 1]
 FAILED_RESIDUAL = 1e3    # weighted residual of a point whose integration failed

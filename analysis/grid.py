@@ -9,9 +9,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from hydrospice.ports.units import parse_quantity
+from hydrospice.solver.yamlmarks import read_yaml
 
 from .rigspec import MapError, Point
 
@@ -80,7 +80,7 @@ class Grid:
         if isinstance(spec, (str, Path)) and str(spec).strip() == "seed":
             return cls(SEED_SPEEDS_RPM, SEED_DP_BAR, SEED_DISPLACEMENTS)
         if isinstance(spec, (str, Path)) and os.path.isfile(str(spec)):
-            spec = yaml.safe_load(Path(spec).read_text())
+            spec = read_yaml(Path(spec), error=MapError, what="grid file")
             if isinstance(spec, dict) and "grid" in spec:
                 spec = spec["grid"]
         if isinstance(spec, str):

@@ -80,9 +80,11 @@ from hydrospice.ports.errors import HydrospiceError
 from hydrospice.ports.units import parse_quantity
 from hydrospice.solver import build
 from hydrospice.solver.netlist import load_netlist_text
+from hydrospice.solver.yamlmarks import vmark
 
 from .grid import Grid
 from .periodic import PeriodicRunner
+from .rigderive import derive_map
 from .rigoutputs import RigOutputs
 from .rigspec import (AXES, MAP_FORMAT, MAP_KEYS, PERIODIC_DEFAULTS, MapError, MapSpec, Point,
                       _closest, _display, load_map_spec, netlist_text)
@@ -98,6 +100,11 @@ class Rig(RigOutputs):
 
     def __init__(self, spec: MapSpec, model=None, periodic: dict | None = None):
         self.spec = spec
+        if spec.map is None:             # no spec written: derived from the circuit
+            self.model = model if model is not None else self._build()
+            spec.map = derive_map(self.model.flat.circuit, self.model, spec.file)
+            spec.derived = True
+            model = self.model
         s = spec.map
         if not isinstance(s, dict):
             raise self.err("map: must be a mapping")
@@ -139,10 +146,17 @@ class Rig(RigOutputs):
 
     # ------------------------------------------------------------------ set-up
     def err(self, msg, item=None):
-        return MapError(msg, file=self.spec.file, component="map", item=item)
+        """A MapError at the spec's line and column of ``item`` ("displacement.law")."""
+        mark, d = None, self.spec.map
+        for part in (item or "").split(".") if item else ():
+            if not isinstance(d, dict) or part not in d:
+                break
+            mark, d = vmark(d, part, mark), d[part]
+        return MapError(msg, file=self.spec.file, line=getattr(mark, "line", None),
+                        column=getattr(mark, "column", None), component="map", item=item)
 
     def _build(self):
-        ov = dict((self.spec.map or {}).get("set") or {})
+        ov = dict((self.spec.map or {}).get("set") or {})  # (a derived spec sets nothing)
         ov.update(self.spec.overrides)
         nl = Path(self.spec.netlist)
         text = netlist_text(nl, self.spec.embedded, self.spec.extra)

@@ -71,7 +71,6 @@ from __future__ import annotations
 import difflib
 import json
 import math
-import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,7 +78,8 @@ from pathlib import Path
 import yaml
 
 from hydrospice.ports.errors import HydrospiceError
-from hydrospice.solver.netlist import BUILTIN_PREFIX, _builtin_dir as builtin_dir  # TODO public
+from hydrospice.solver.netlist import netlist_path
+from hydrospice.solver.yamlmarks import read_yaml
 
 __all__ = ["MapError", "MapSpec", "Point", "load_map_spec", "find_map_spec", "MAP_KEYS",
            "ROLE_OUTPUTS", "AXES", "PERIODIC_DEFAULTS"]
@@ -155,12 +155,13 @@ class Point:
 class MapSpec:
     """A rig: the netlist and the ``map:`` section, raw (checked by :class:`Rig`)."""
     netlist: str                         # absolute path of the rig netlist
-    map: dict                            # the map: section
+    map: dict | None                     # the map: section (None: derived from the circuit)
     file: str                            # where the spec was written
     embedded: bool = False               # map: inside the netlist (removed before loading)
     overrides: dict = field(default_factory=dict)   # --set, after the spec's set:
     extra: dict = field(default_factory=dict)       # components added to the netlist
     overlays: tuple = ()                            # overlay files, before the overrides
+    derived: bool = False                           # map: derived from the circuit
 
     def payload(self) -> dict:
         """What a worker needs to build the same rig (plain, picklable)."""
@@ -181,23 +182,8 @@ class MapSpec:
 
 
 def _read_yaml(path: Path):
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise MapError(f"cannot read the map spec ({e.strerror})", file=str(path)) from None
-    try:
-        return text, yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        m = getattr(e, "problem_mark", None)
-        raise MapError(f"YAML error: {getattr(e, 'problem', e)}", file=str(path),
-                       line=m.line + 1 if m else None) from None
-
-
-def _resolve_netlist(ref: str, base: Path) -> Path:
-    if ref.startswith(BUILTIN_PREFIX):
-        return builtin_dir() / ref[len(BUILTIN_PREFIX):]
-    p = Path(os.path.expanduser(ref))
-    return p if p.is_absolute() else base / p
+    """A spec or rig file with marks (``solver.yamlmarks``, the one YAML loader)."""
+    return read_yaml(Path(path), error=MapError, what="map spec")
 
 
 def find_map_spec(netlist) -> Path | None:
@@ -211,11 +197,11 @@ def find_map_spec(netlist) -> Path | None:
         if not c.is_file():
             continue
         try:
-            doc = yaml.safe_load(c.read_text())
-        except Exception:
+            doc = _read_yaml(c)
+        except HydrospiceError:
             continue
         if isinstance(doc, dict) and isinstance(doc.get("netlist"), str) and "map" in doc:
-            if _resolve_netlist(doc["netlist"], c.parent).resolve() == netlist:
+            if netlist_path(doc["netlist"], c.parent).resolve() == netlist:
                 return c
     return None
 
@@ -226,18 +212,18 @@ def load_map_spec(path, spec=None, overrides: dict | None = None) -> MapSpec:
     file to use for the netlist ``path`` instead."""
     path = Path(path)
     if spec is not None:
-        _, sdoc = _read_yaml(Path(spec))
+        sdoc = _read_yaml(Path(spec))
         if not isinstance(sdoc, dict) or "map" not in sdoc:
             raise MapError("a map spec has a map: section", file=str(spec))
         return MapSpec(str(path.resolve()), sdoc["map"] or {}, str(spec), False,
                        dict(overrides or {}))
-    _, doc = _read_yaml(path)
+    doc = _read_yaml(path)
     if not isinstance(doc, dict):
         raise MapError("expected a netlist or a map spec (a mapping)", file=str(path))
     if "map" in doc and "netlist" in doc:
         if not isinstance(doc["netlist"], str):
             raise MapError("netlist: must be a file name", file=str(path), item="netlist")
-        nl = _resolve_netlist(doc["netlist"], path.parent)
+        nl = netlist_path(doc["netlist"], path.parent)
         if not nl.is_file():
             raise MapError(f"netlist {doc['netlist']!r} not found (relative to the spec's "
                            "folder)", file=str(path), item="netlist")
@@ -251,11 +237,8 @@ def load_map_spec(path, spec=None, overrides: dict | None = None) -> MapSpec:
         return MapSpec(str(path.resolve()), doc["map"] or {}, str(path), True,
                        dict(overrides or {}))
     found = find_map_spec(path)
-    if found is None:
-        raise MapError("no map spec for this rig: add a map: block or a file "
-                       f"{path.stem}_map.yaml beside it (netlist: {path.name}, map: {{speed: "
-                       "..., p_high: ..., outputs: {Q_high: ..., torque: ...}}}); see "
-                       "hydrospice.analysis.maps", file=str(path))
+    if found is None:         # derived from the built circuit (analysis.rigderive)
+        return MapSpec(str(path.resolve()), None, str(path), False, dict(overrides or {}))
     return load_map_spec(found, overrides=overrides)
 
 

@@ -4,7 +4,7 @@
 # Pump, port A high: the dynamometer drives the shaft in +phi at the map's speed, the unit
 # sucks from the tank (p_low, 1 bar absolute) at B and delivers into the load (p_high =
 # p_low + dp) at A; the plate's bent-axis angle beta0 sets the displacement
-# (x = sin(beta0) / sin(25 deg)). Signs (analysis/maps.py, library/bentaxis/efficiency.py):
+# (x = sin(beta0) / sin(25 deg)). Signs (hydrospice.analysis.maps, bentaxis/efficiency.py):
 # Q_high is the flow OUT of the unit at its delivery port A (the PortMeter counts a -> b =
 # into the unit, hence the "-"), Q_low the flow INTO it at the suction port B, Q_drain the
 # flow out of the case; at periodic state Q_low = Q_high + Q_drain (mass / rho0). torque is

@@ -68,6 +68,8 @@ class Circuit:
     components: dict[str, ComponentSpec] = field(default_factory=dict)
     connections: list[Connection] = field(default_factory=list)
     closed: dict[str, Mark] = field(default_factory=dict)   # ports left open on purpose
+    #: exposed ports of every sub-netlist instance: {instance: {port: flat port name}}
+    instance_ports: dict[str, dict[str, str]] = field(default_factory=dict)
     simulation: dict[str, Any] = field(default_factory=lambda: dict(SIMULATION_DEFAULTS))
     file: str | None = None
     plots: list[str] = field(default_factory=list)

@@ -415,9 +415,12 @@ class Builder:
         self.stack.append(key)
         self.stack_labels.append(label)
         try:
-            return self._scope(doc, child_file, child_dir, flat + ".", inst_params, child_ovs,
-                               top=False, kind=kind, chain=child_chain, inst_mark=km,
-                               label=label)
+            exposed = self._scope(doc, child_file, child_dir, flat + ".", inst_params,
+                                  child_ovs, top=False, kind=kind, chain=child_chain,
+                                  inst_mark=km, label=label)
+            # the instance's interface, for tools that walk the flat circuit (a rig's unit)
+            self.circuit.instance_ports[flat] = dict(exposed)
+            return exposed
         finally:
             self.stack.pop()
             self.stack_labels.pop()
