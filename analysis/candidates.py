@@ -34,7 +34,7 @@ from .effects_catalog import Candidate
 from .fit import Baseline, FitResult, FreeParam, Problem, chi2_crit, param_unit
 
 if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
-    from .compare import RigModel
+    from .evaluate import RigEvaluator as RigModel
 
 BIC_GAIN = 10.0          # "very strong" evidence (Kass & Raftery 1995)
 
@@ -87,8 +87,7 @@ class CandidateResult:
 
 # ============================================================================ the candidate's rig
 def _cand_name(cand, rig):
-    return cand.key if cand.key not in rig.circuit.components and \
-        cand.key not in (rig.doc.get("components") or {}) else "fx_" + cand.key
+    return cand.key if cand.key not in rig.component_names() else "fx_" + cand.key
 
 
 def _component_spec(cand: Candidate, rig: RigModel):
@@ -101,7 +100,7 @@ def _component_spec(cand: Candidate, rig: RigModel):
         if cp.name not in decl:
             raise LookupError(f"{cand.type} has no parameter {cp.name}")
         spec[cp.name] = float(cp.off)
-    spec["connect"] = {port: ref.format(unit=rig.spec.unit)
+    spec["connect"] = {port: ref.format(unit=rig.unit)
                        for port, ref in (cand.connect or {}).items()}
     return name, spec
 
@@ -133,7 +132,7 @@ def candidate_rigs(cands, ctor) -> CandidateRigs:
     base = ctor(extra=dict(shared.values())) if shared else plain
     for cand in cands:
         if cand.key in shared:
-            base.spec.displacement_params += [f"{shared[cand.key][0]}.{f}" for f in cand.follow]
+            base.follow_displacement([f"{shared[cand.key][0]}.{f}" for f in cand.follow])
     return CandidateRigs(base, shared, unusable, ctor)
 
 
@@ -141,7 +140,7 @@ def _parameter_free(cand: Candidate, base: RigModel) -> list:
     """The FreeParam of a parameter candidate (existing model parameters set free)."""
     free = []
     for cp in cand.params:
-        pats = [t.format(unit=base.spec.unit) for t in (cand.targets or {}).get(cp.name, [])]
+        pats = [t.format(unit=base.unit) for t in (cand.targets or {}).get(cp.name, [])]
         targets = [p for p in base.model.param_names if any(fnmatch.fnmatchcase(p, t)
                                                            for t in pats)]
         if not targets:
@@ -169,8 +168,7 @@ def _setup_candidate(cand: Candidate, rigs: CandidateRigs, baseline) -> Setup:
     else:                         # its own model, started from the base's states
         name, spec = _component_spec(cand, base)
         rig = rigs.ctor(extra={name: spec})
-        for f in cand.follow:
-            rig.spec.displacement_params.append(f"{name}.{f}")
+        rig.follow_displacement([f"{name}.{f}" for f in cand.follow])
         rig.warm_from(base)
     derived = cand.derived(base, baseline) if callable(cand.derived) else {}
     spec = dict(spec, **derived)

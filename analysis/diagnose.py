@@ -40,7 +40,8 @@ from hydrospice.ports.errors import HydrospiceError
 
 from .candidates import BIC_GAIN, CandidateResult, CandidateRigs, candidate_rigs, judge, screen
 from .candidates import refine as refine_candidate
-from .compare import Measurements, RigModel
+from .compare import Measurements, open_rig
+from .evaluate import RigEvaluator
 from .diagnosis import Diagnosis
 from .effects_catalog import catalog as load_catalog
 from .fit import (DEFAULT_NOISE, FAILED_RESIDUAL, FD_STEP, Baseline, FitResult, FreeParam,
@@ -57,7 +58,8 @@ TIE_BIC = 2.0            # candidates within this of the best are indistinguisha
 
 def diagnose(netlist, meas: Measurements, *, free=(), noise=DEFAULT_NOISE, channels=None,
              candidates=None, plugins=(), refine=2, prune=True, overlays=(), overrides=None,
-             rig=None, n_per_period=24, settings=None, log=None) -> Diagnosis:
+             spec=None, periodic=None, n_per_period=None, settings=None,
+             log=None) -> Diagnosis:
     """Diagnose which effect the rig model misses against ``meas`` (see the module
     docstring). ``free``: base parameters re-fitted with every candidate (``parse_free``);
     ``noise``: relative measurement noise (a number, or {channel: number}); ``channels``:
@@ -66,11 +68,13 @@ def diagnose(netlist, meas: Measurements, *, free=(), noise=DEFAULT_NOISE, chann
     screened candidates are re-fitted jointly with the base parameters (the torque-only
     candidates, which cost no integration, are always fitted on their own parameters; the
     best one is always re-fitted); ``prune``: candidates that act on an efficiency whose error
-    is at the noise level are not tried (reported as such)."""
+    is at the noise level are not tried (reported as such). ``spec``: the rig spec file (else
+    found beside the netlist, or derived from it: ``analysis.rigspec``); ``periodic``,
+    ``n_per_period``, ``settings`` ({rtol, atol}): periodic settings replacing the spec's."""
     t_start = time.perf_counter()
     log = _timed(log, t_start)
-    ctor = _rig_factory(netlist, overlays=overlays, overrides=overrides, rig=rig,
-                        n_per_period=n_per_period, settings=settings)
+    ctor = _rig_factory(netlist, overlays=overlays, overrides=overrides, spec=spec,
+                        periodic=periodic, n_per_period=n_per_period, settings=settings)
     cands = load_catalog(candidates, plugins)
     rigs = candidate_rigs(cands, ctor)
     chans = default_channels(meas, channels)
@@ -100,18 +104,18 @@ def _timed(log, t_start):
 
 
 def _rig_factory(netlist, **kw):
-    """``ctor(extra=None)``: the rig model of ``netlist`` with extra components (the one
-    place a diagnosis builds rig models)."""
+    """``ctor(extra=None)``: the rig of ``netlist`` with extra components (the one place a
+    diagnosis builds rigs: ``analysis.evaluate.RigEvaluator``)."""
     def ctor(extra=None):
-        return RigModel(netlist, extra=extra, **kw)
+        return open_rig(netlist, extra=extra, **kw)
     return ctor
 
 
-def _baseline(base: RigModel, meas: Measurements, free, chans, sigma, log):
+def _baseline(base: RigEvaluator, meas: Measurements, free, chans, sigma, log):
     """Step 1 and 2: the model as given and re-fitted over ``free``; the structure of its
     residual; its comparison with the measurements ("before")."""
     log(f"baseline: {len(meas)} points")
-    points = base.correct_pressures(meas.data)
+    points = meas.data
     bl = fit_baseline(base, meas, points, parse_free(free, base), chans, sigma)
     structure = residual_structure(points, bl.fit.rel, chans, sigma)
     before = bl.problem.comparison(bl.fit, "before")

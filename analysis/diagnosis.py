@@ -15,9 +15,9 @@ import numpy as np
 import pandas as pd
 
 from .candidates import BIC_GAIN, CandidateResult
-from .compare import (Comparison, Measurements, html_page, plot_error_maps, plot_residuals,
-                      _f, _plt, _save)
+from .compare import Comparison, Measurements
 from .fit import DEFAULT_NOISE, FitResult
+from .report import _f, _plt, _save, html_page, plot_error_maps, plot_residuals
 
 
 @dataclass

@@ -84,9 +84,8 @@ class Candidate:
 # ------------------------------------------------------------------ geometry from the rig
 def unit_geometry(rig) -> dict:
     """n_p, D_pi, R_A, beta of the rig's chamber set (SI)."""
-    g = rig.spec.geometry
-    return {"n_p": rig.spec.n_p, "D_pi": rig.param(g["D_pi"]), "R_A": rig.param(g["R_A"]),
-            "beta": rig.param(g["beta"])}
+    g = rig.unit_geometry()
+    return {k: g[k] for k in ("n_p", "D_pi", "R_A", "beta")}
 
 
 def _geom(*keys):
@@ -97,8 +96,7 @@ def _geom(*keys):
 
 
 def _case_pressure(rig):
-    sp = rig.spec
-    return rig.param(sp.p_case_param) if sp.p_case_param else 1e5
+    return rig.case_pressure()
 
 
 def _piston_churning_fixed(rig):
@@ -109,7 +107,7 @@ def _piston_churning_fixed(rig):
 
 def _block_fixed(rig):
     g = unit_geometry(rig)
-    stroke = 2 * g["R_A"] * math.sin(rig.spec.beta_max or g["beta"])
+    stroke = 2 * g["R_A"] * math.sin(rig.unit_geometry()["beta_max"])
     return {"D_cb": 2 * (g["R_A"] + g["D_pi"]), "L_cb": stroke + 2 * g["D_pi"],
             "p_case": _case_pressure(rig)}
 
@@ -120,10 +118,9 @@ def leakage_conductance(rig, baseline) -> float:
     difference (where a pressure-dependent part is smallest), from the measured drain when
     the data have it, else from the model's drain."""
     pts, res, measured = baseline
-    sp = rig.spec
     pc = _case_pressure(rig)
-    mu = pts["mu"].fillna(rig.param(sp.mu_param) if sp.mu_param else 0.03).to_numpy()
-    p_lp = pts["p_LP"].fillna(sp.p_LP_default).to_numpy()
+    mu = pts["mu"].fillna(rig.viscosity()).to_numpy()
+    p_lp = pts["p_LP"].fillna(rig.rig.p_low_fixed).to_numpy()
     dp = pts["dp"].to_numpy()
     drive = (p_lp - pc) + (p_lp + dp - pc)
     q = measured["Q_dr"] if measured is not None and "Q_dr" in measured and \

@@ -38,7 +38,9 @@ import pandas as pd
 
 from hydrospice.ports.errors import HydrospiceError
 
+from .periodic import PeriodicRunner
 from .rig import Rig
+from .rigderive import case_source
 from .rigspec import Point
 
 __all__ = ["RigEvaluator", "point_of_row", "COLUMNS"]
@@ -149,6 +151,22 @@ class RigEvaluator:
     def follow_displacement(self, names):
         self.rig.follow_displacement(names)
 
+    def case_pressure(self) -> float:
+        """The pressure of the source behind the unit's case port (Pa; 1 bar when the rig
+        has none: ``rigderive.case_source``)."""
+        name = case_source(self.circuit, self.model)
+        return self.param(name) if name else 1e5
+
+    def viscosity(self) -> float:
+        """The netlist's dynamic viscosity (Pa s) where the spec names it (``viscosity:``),
+        else that of the fluid at its reference state."""
+        r = self.rig
+        if r.mu_name:
+            return r.value(r.mu_name)
+        fl = getattr(self.circuit.components.get("fluid"), "instance", None)
+        mu = getattr(fl, "values", {}).get("mu0") if fl is not None else None
+        return float(mu) if isinstance(mu, (int, float)) else 0.03
+
     # ------------------------------------------------------------------ evaluation
     def _fast(self, st: _State, pt, p):
         """Cycle means at p on the stored trajectory (only output-side parameters changed)."""
@@ -227,6 +245,84 @@ class RigEvaluator:
             if progress:
                 progress()
         return pd.DataFrame(rows, index=points.index)
+
+    # ------------------------------------------------------------------ one revolution
+    def channel_sources(self, row) -> dict:
+        """Series channel -> (model name, sign, is a quadrature, SI unit) of the quantity at
+        the point's quadrant: ``M`` (the torque, instantaneous: the spec's ripple torque if it
+        names one), ``Q_HP``/``Q_LP``/``p_HP``/``p_LP`` and, by the ports the spec's
+        ``meters`` name, ``Q_A``/``Q_B``/``p_A``/``p_B``."""
+        r = self.rig
+        _, swap, s_q, s_m = r.quadrant(self.point(row))
+        o = r.outputs
+        tq = r.ripple.get("torque") or o["torque"]
+        out = {"M": (tq[0], tq[1] * s_m, tq[2], tq[3])}
+        hi, lo = ("Q_low", "Q_high") if swap else ("Q_high", "Q_low")
+        for ch, role, sg in (("Q_HP", hi, s_q), ("Q_LP", lo, s_q),
+                             ("p_HP", "p_low_port" if swap else "p_high_port", 1.0),
+                             ("p_LP", "p_high_port" if swap else "p_low_port", 1.0)):
+            if role in o:
+                out[ch] = (o[role][0], o[role][1] * sg, o[role][2], o[role][3])
+        meters = r.spec.map.get("meters") or {}
+        for role, port in meters.items():
+            if role in o and port in ("A", "B"):
+                out[f"Q_{port}"] = (o[role][0], o[role][1] * s_q, o[role][2], o[role][3])
+                pr = "p_high_port" if role == "Q_high" else "p_low_port"
+                if role != "Q_drain" and pr in o:
+                    out[f"p_{port}"] = o[pr]
+        return out
+
+    def shaft_angle(self) -> str:
+        """The unit's shaft angle: the rotary port the unit exposes as ``shaft``."""
+        ports = self.circuit.instance_ports.get(self.unit, {})
+        name = f"{ports.get('shaft', '')}.phi"
+        if name not in self.model.value_names:
+            raise HydrospiceError("time series: the rig's unit exposes no shaft port with an "
+                                  "angle (ports: shaft)")
+        return name
+
+    def revolution(self, key, row, channels, n=360) -> tuple[np.ndarray, dict]:
+        """One revolution from point ``key``'s periodic state (after :meth:`evaluate`): the
+        shaft angle (deg, modulo 360) and the channels' instantaneous values (SI; volume
+        flows), ``n`` samples."""
+        st = self.cache.get(key)
+        if st is None or st.traj is None:
+            raise HydrospiceError(f"time series: no periodic state of point {key!r} (evaluate "
+                                  "the rig at the points first: compare)")
+        src = self.channel_sources(row)
+        missing = [c for c in channels if c not in src]
+        if missing:
+            raise HydrospiceError(f"time series: the rig's spec gives no output for "
+                                  f"{', '.join(missing)}")
+        if getattr(self, "_rev", None) is None or self._rev.n != n:
+            pp = self.rig.periodic
+            self._rev = PeriodicRunner(self.model, n_per_period=n, settings={
+                "rtol": pp["rtol"], "atol": pp["atol"], "jit": False})
+        m = self.model
+        pt = self.point(row)
+        t, X, Z, _, V = self._rev.one_period(st.t_end, 60.0 / abs(pt.n), np.asarray(st.xs),
+                                             np.asarray(st.zs), st.p)
+        inst = self._instantaneous([src[c][0] for c in channels])
+        Y = np.array(inst(t, X, Z, np.repeat(st.p[:, None], len(t), 1)))
+        rho = self.rig.value(self.rig.rho_name, st.p) if self.rig.rho_name in \
+            self.rig.names else 1.0
+        out = {}
+        for i, c in enumerate(channels):
+            name, sign, _, unit = src[c]
+            y = sign * Y[i]
+            out[c] = y / rho if unit == "kg/s" else y
+        ang = np.degrees(V[m.value_names.index(self.shaft_angle())]) % 360.0
+        return ang, out
+
+    def _instantaneous(self, names):
+        """A function (t, X, Z, P) -> the instantaneous values of outputs or quadratures
+        (their integrands) on a grid."""
+        m = self.model
+        v = m.values_fn(m.t, m.xs, m.zs, m.p)
+        rows = [m.quad[m.quad_names.index(n)] if n in m.quad_names else
+                v[m.value_names.index(n)] for n in names]
+        return ca.Function("inst", [m.t, m.xs, m.zs, m.p], [ca.vertcat(*rows)]).map(
+            self._rev.n + 1)
 
     # ------------------------------------------------------------------ warm starts
     def _names(self):

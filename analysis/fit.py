@@ -31,7 +31,7 @@ from hydrospice.ports.units import convert, parse_quantity
 from .compare import CHANNELS, Comparison, Measurements, measured_channels
 
 if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
-    from .compare import RigModel
+    from .evaluate import RigEvaluator as RigModel
 
 FD_STEP = 0.02           # finite-difference step in the normalised parameter space [0, 1]
 FAILED_RESIDUAL = 1e3    # weighted residual of a point whose integration failed
@@ -199,8 +199,7 @@ class FitResult:
 
 def _displacements(rig: RigModel, points: pd.DataFrame) -> np.ndarray:
     """The rig's geometric displacement at every point (its own plate angle)."""
-    return np.array([rig.V_g(beta=rig.pvec(pt)[rig.model.param_index(rig.spec.geometry["beta"])],
-                             p=rig.pvec(pt)) for _, pt in points.iterrows()])
+    return np.array([rig.V_g(pt) for _, pt in points.iterrows()])
 
 
 class Problem:
@@ -341,7 +340,7 @@ def recalibrate(rig: RigModel, meas: Measurements, free, *, noise=DEFAULT_NOISE,
     free = parse_free(free, rig)
     chans = default_channels(meas, channels)
     sigma = noise_sigma(noise, chans)
-    pts = rig.correct_pressures(meas.data) if points is None else points
+    pts = meas.data if points is None else points
     prob = Problem(rig, meas, pts, free, chans, sigma)
     fr = prob.fit(prob.u_start(), max_nfev=max_nfev)
     fr.problem = prob

@@ -240,7 +240,10 @@ class Rig(RigOutputs):
             self.follow[k] = v
 
     def follow_displacement(self, names):
-        """Parameters (of added components) that take the displacement axis' value too."""
+        """Parameters (of added components) that take the displacement axis' value too (a
+        rig of fixed displacement: they keep their netlist values)."""
+        if self.disp is None:
+            return
         for n in names:
             self._param_list(n, "follow")
             self.follow[n] = "displacement"
@@ -278,12 +281,11 @@ class Rig(RigOutputs):
                 raise self.err(f"V_g: no component {c!r}" + _closest(str(c), comps), "V_g")
             self.vg_comp = c
         elif vg == "auto":
-            cands = [n for n, c in comps.items() if f"{n}.D_pi" in self.names and
-                     f"{n}.R_A" in self.names and "n_p" in getattr(c.instance, "values", {})]
+            cands = [n for n, c in comps.items() if c.instance.type_name in CHAMBER_TYPES]
             if len(cands) != 1:
-                raise self.err("V_g: auto needs exactly one chamber-set component (parameters "
-                               f"D_pi, R_A and n_p), found {cands or 'none'}; give V_g: "
-                               "{chambers: NAME} or V_g: 61 cm^3", "V_g")
+                raise self.err("V_g: auto needs exactly one chamber set ("
+                               f"{' or '.join(CHAMBER_TYPES)}), found {cands or 'none'}; give "
+                               "V_g: {chambers: NAME} or V_g: 61 cm^3", "V_g")
             self.vg_comp = cands[0]
         else:
             self.vg_fixed = self._quantity(vg, "m^3", "V_g")

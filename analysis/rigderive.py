@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from .rigspec import MapError
 
-__all__ = ["derive_map"]
+__all__ = ["derive_map", "case_source"]
 
 CHAMBER_TYPES = ("bentaxis.ChamberSet", "bentaxis.VariableChamberSet")
 SOURCE_TYPES = ("hydraulic.PressureSource",)
@@ -129,3 +129,13 @@ def derive_map(circuit, model, file="<rig>") -> dict:
         if len(plates) == 1:
             spec["displacement"] = {"param": plates[0], "law": "sin"}
     return spec
+
+
+def case_source(circuit, model) -> str | None:
+    """The parameter of the pressure source behind the unit's case port, or None."""
+    try:
+        w = _Walk(circuit, model, "<rig>")
+        unit, _, ports = w.unit()
+        return w.source_behind(ports["case"], unit, "case")
+    except MapError:
+        return None

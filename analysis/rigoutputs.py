@@ -80,28 +80,31 @@ class RigOutputs:
         self.averaged = list(dict.fromkeys(names))
 
     def _setup_port_flows(self, meters):
-        """Flows that components added at the unit's ports (``extra``: a diagnosis
-        candidate's leakage) take past the unit's meters: a bench measures in the lines, so
-        they count in the role of the port they sit on. ``meters:`` ({role: unit port},
-        e.g. {Q_high: B, Q_low: A, Q_drain: case}) says which port each flow role meters;
-        an added component's integral ``mass_PORT`` (mass taken at that port, given to the
-        case: the effects library's convention) adds with the role's sign."""
+        """Flows that components at the unit's ports (a diagnosis candidate's leakage, or
+        the line a user added for it) take past the unit's meters: a bench measures in the
+        lines, so they count in the role of the port they sit on. ``meters:`` ({role: unit
+        port}, e.g. {Q_high: B, Q_low: A, Q_drain: case}) says which port each flow role
+        meters; a component outside the unit with a port on that port's connection set and
+        an integral ``mass_PORT`` (mass taken at that port, given to the case: the effects
+        library's convention) adds with the role's sign."""
         if not isinstance(meters, dict) or set(meters) - {"Q_high", "Q_low", "Q_drain"}:
             raise self.err("meters: {Q_high: PORT, Q_low: PORT, Q_drain: PORT} (the unit's "
                            "ports the flow outputs meter)", "meters")
+        for role in meters:
+            if role not in self.outputs:
+                raise self.err(f"meters: no output {role}", "meters")
         self.port_flows = {k: [] for k in meters}
-        m = self.model
+        c = self.model.flat.circuit
         unit = self.unit
-        for name, comp in (self.spec.extra or {}).items():
-            conn = comp.get("connect") or {} if isinstance(comp, dict) else {}
-            for port, ref in conn.items():
-                for role, uport in meters.items():
-                    q = f"{name}.mass_{port}"
-                    if ref == f"{unit}.{uport}" if unit else ref == uport:
-                        if role not in self.outputs:
-                            raise self.err(f"meters: no output {role}", "meters")
-                        if q in m.quad_names:
-                            self.port_flows[role].append((q, self.outputs[role][1]))
+        exposed = c.instance_ports.get(unit, {})
+        for role, uport in meters.items():
+            inner = exposed.get(uport)
+            node = next((set(cn.ports) for cn in c.connections if inner in cn.ports), set())
+            for ref in sorted(node):
+                comp, port = ref.rsplit(".", 1)
+                q = f"{comp}.mass_{port}"
+                if not comp.startswith(unit + ".") and q in self.model.quad_names:
+                    self.port_flows[role].append((q, self.outputs[role][1]))
 
     def _auto_losses(self):
         """losses: auto - quadratures and declared outputs under the loss scope whose names

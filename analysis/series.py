@@ -37,7 +37,6 @@ from hydrospice.ports.errors import HydrospiceError
 from hydrospice.ports.units import parse_quantity
 
 from .csvtable import cell_value, column_unit, header_columns, make_unit, read_table, suggest
-from .periodic import PeriodicRunner
 from .report import _plt, _save
 
 #: channel -> (SI unit, default unit in the file, display unit, factor SI -> display, meaning)
@@ -234,64 +233,16 @@ def write_series(path, rows, channels, metadata=None, units=None):
 
 # ============================================================================ the model side
 def model_outputs(rig, meas_row) -> dict:
-    """Model output name per series channel for a point (mode and direction decide which port
-    is the high-pressure one)."""
-    sp = rig.spec
-    unit = sp.unit + "." if sp.unit else ""
-    m = rig.model
-    hp_is_B = (meas_row.get("mode", "motor") == "motor") == (float(meas_row["w"]) >= 0)
-    out = {"M": sp.torque_value, "p_A": sp.p_A_value, "p_B": sp.p_B_value}
-    for side in ("A", "B"):
-        q = f"{unit}meter_{side}.Q"
-        if q in m.value_names:
-            out[f"Q_{side}"] = q
-    hp, lp = ("B", "A") if hp_is_B else ("A", "B")
-    out["p_HP"], out["p_LP"] = out[f"p_{hp}"], out[f"p_{lp}"]
-    if f"Q_{hp}" in out:
-        out["Q_HP"], out["Q_LP"] = out[f"Q_{hp}"], out[f"Q_{lp}"]
-    return out
-
-
-def angle_output(rig) -> str:
-    """The model's shaft angle: the speed source's flange angle."""
-    src = rig.spec.speed_param.rsplit(".", 1)[0]
-    name = f"{src}.flange.phi"
-    if name not in rig.model.value_names:
-        raise HydrospiceError(f"time series: the rig has no shaft angle {name!r} (the speed "
-                              "source's flange)")
-    return name
+    """Model quantity per series channel at a point (``RigEvaluator.channel_sources``: the
+    point's mode and direction decide which port is the high-pressure one)."""
+    return rig.channel_sources(meas_row)
 
 
 def model_revolution(rig, key, pt, channels) -> tuple[np.ndarray, dict]:
     """One revolution from point ``key``'s periodic state (after ``rig.evaluate``): the
-    model's shaft angle (deg, modulo 360) and the channels' model traces (SI; flows of the
-    meters are volume flows, the torque as the rig's mean-torque sign: positive)."""
-    st = rig.cache.get(key)
-    if st is None or st.xs is None:
-        raise HydrospiceError(f"time series: no periodic state of point {key!r} (evaluate the "
-                              "rig at the points first: compare)")
-    runner = getattr(rig, "_series_runner", None)
-    if runner is None:
-        runner = rig._series_runner = PeriodicRunner(rig.model, n_per_period=N_MODEL,
-                                                     settings=rig.settings)
-    p = st.p if getattr(st, "p", None) is not None else rig.pvec(pt, key=key)
-    T = 2 * math.pi / abs(float(pt["w"]))
-    names = model_outputs(rig, pt)
-    want = [names[c] for c in channels] + [angle_output(rig)]
-    t, X, Z, Q, V = runner._period(st.t_end, T, np.asarray(st.xs, float),
-                                   np.asarray(st.zs, float), p, want)
-    ang = np.degrees(V[-1]) % 360.0
-    rho = float(p[rig.model.param_index(rig.spec.rho0_param)])
-    out = {}
-    for i, c in enumerate(channels):
-        y = np.asarray(V[i], float)
-        if c == "M":
-            y = y * (1.0 if np.mean(y) >= 0 else -1.0)
-        if c.startswith("Q_") and rig.model.value_units[rig.model.value_names.index(
-                want[i])] == "kg/s":
-            y = y / rho
-        out[c] = y
-    return ang, out
+    unit's shaft angle (deg, modulo 360) and the channels' model traces (SI; volume flows,
+    the torque with the sign of the point's mean torque: positive)."""
+    return rig.revolution(key, pt, channels, n=N_MODEL)
 
 
 def _periodic_interp(a_model, y_model, a):

@@ -30,7 +30,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     import numpy as np
     import pandas as pd
-    from hydrospice.analysis.compare import RigModel, synthetic_measurements
+    from hydrospice.analysis.compare import open_rig, synthetic_measurements
     from hydrospice.analysis.diagnose import diagnose
     from test_diagnose import RIG, hidden_effect
     pts = pd.DataFrame([dict(mode="motor", n_rpm=n, dp=dp * 1e5, V_frac=v)
@@ -41,10 +41,10 @@ def main(argv=None):
     name = "hidden"
     follow = {"effects.PressureLoadFriction", "effects.BearingFriction",
               "effects.IncompleteFilling"}
-    rig = RigModel(RIG, extra={name: extra}, overrides={"unit.pgap.h_PC": "26 um"},
+    rig = open_rig(RIG, extra={name: extra}, overrides={"unit.pgap.h_PC": "26 um"},
                    n_per_period=a.n_per_period)
     if extra["type"] in follow:
-        rig.spec.displacement_params.append(f"{name}.beta")
+        rig.follow_displacement([f"{name}.beta"])
     meas = synthetic_measurements(rig, pts, noise=0.002, seed=8)
     t1 = time.perf_counter()
     d = diagnose(RIG, meas, free=["unit.pgap.h_PC"], noise=0.002, refine=a.refine, prune=False,

@@ -54,14 +54,23 @@ def _common(p, meas=True):
     p.add_argument("--out", help="output folder")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="netlist override")
     p.add_argument("--params", action="append", metavar="OVERLAY.yaml", help="netlist overlay")
-    p.add_argument("--rig", action="append", metavar="KEY=VALUE",
-                   help="rig setting (speed_param, p_A_param, ...; see analysis/compare.RigSpec)")
+    p.add_argument("--spec", metavar="SPEC.yaml",
+                   help="the rig spec (default: beside the netlist, or derived from it)")
+    p.add_argument("--periodic", action="append", metavar="KEY=VALUE",
+                   help="periodic setting replacing the spec's (tol, rtol, n_per_period, ...)")
     p.add_argument("--plugin", action="append", metavar="FILE.py",
                    help="your own component / candidate file (also: HYDROSPICE_PLUGINS)")
     p.add_argument("--mode", default="motor", help="mode of rows without one (pump|motor)")
-    p.add_argument("--n-per-period", type=int, default=24, help="output points per period")
+    p.add_argument("--n-per-period", type=int, default=None,
+                   help="output points per period (default: the spec's)")
     p.add_argument("--rtol", type=float, default=None, help="integrator tolerance")
     p.add_argument("--quiet", action="store_true")
+
+
+def _periodic(args):
+    """--periodic KEY=VALUE ... as {key: YAML value}."""
+    import yaml
+    return {k: yaml.safe_load(v) for k, v in _kv(args.periodic, "--periodic").items()}
 
 
 def _settings(args):
@@ -82,19 +91,19 @@ def _measurements(args):
     _need(args, "netlist", "measurements")
     discover_plugins(args.plugin)
     return read_measurements(args.measurements, default_mode=args.mode, V_g_max=rig_V_g_max(
-        args.netlist, args.params or (), _kv(args.set, "--set")))
+        args.netlist, args.params or (), _kv(args.set, "--set"), spec=args.spec))
 
 
 def _model_comparison(args, meas, netlist, overlays, sets, fit, label, noise, th, series):
     """(rig, comparison, 'fitted values' text) of one model of ``hydrospice compare``,
     re-calibrated first over ``fit`` when given."""
-    from hydrospice.analysis.compare import RigModel, compare
+    from hydrospice.analysis.compare import compare, open_rig
     from hydrospice.analysis.fit import comparison_of, recalibrate
-    rig = RigModel(netlist, overlays=overlays or [], overrides=_kv(sets, "--set"),
-                   rig=_kv(args.rig, "--rig"), n_per_period=args.n_per_period,
+    rig = open_rig(netlist, overlays=overlays or [], overrides=_kv(sets, "--set"),
+                   spec=args.spec, periodic=_periodic(args), n_per_period=args.n_per_period,
                    settings=_settings(args))
     if not fit:
-        pts = rig.correct_pressures(meas.data)
+        pts = meas.data
         return rig, compare(rig, meas, threshold=th, label=label, points=pts), ""
     fr = recalibrate(rig, meas, fit, noise=noise)
     c = comparison_of(fr, label)
@@ -179,7 +188,7 @@ def cmd_diagnose(args):
     d = diagnose(args.netlist, meas, free=args.free or (), noise=_noise(args.noise),
                  candidates=keys, plugins=args.plugin or (), refine=args.refine,
                  prune=not args.all, overlays=args.params or (),
-                 overrides=_kv(args.set, "--set"), rig=_kv(args.rig, "--rig"),
+                 overrides=_kv(args.set, "--set"), spec=args.spec, periodic=_periodic(args),
                  n_per_period=args.n_per_period, settings=_settings(args), log=log)
     out = Path(args.out or Path("out") / f"diagnose_{Path(args.netlist).stem}")
     files = d.write(out)

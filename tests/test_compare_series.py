@@ -10,7 +10,7 @@ import pytest
 
 import hydrospice.library  # noqa: F401
 from hydrospice.analysis import series as S
-from hydrospice.analysis.compare import (RigModel, compare, measurements_from_frame,
+from hydrospice.analysis.compare import (compare, open_rig, measurements_from_frame,
                                          write_compare_report)
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -22,12 +22,12 @@ def evaluated():
     """The diagnosis tests' rig (B1 fluid unit, cheap) at two motor points, evaluated by
     compare (periodic states in the rig's cache)."""
     import pandas as pd
-    rig = RigModel(RIG, n_per_period=24)
+    rig = open_rig(RIG, n_per_period=24)
     pts = pd.DataFrame({"point": ["a", "b"], "mode": ["motor", "motor"],
                         "n_rpm": [1000.0, 1500.0], "dp": [150e5, 100e5], "p_LP": [20e5, 20e5],
                         "V_frac": [1.0, 1.0], "M": [140.0, 90.0]})
     meas = measurements_from_frame(pts, source="points.csv")
-    cmp = compare(rig, meas, points=rig.correct_pressures(meas.data))
+    cmp = compare(rig, meas)
     return rig, meas, cmp
 
 

@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 
 import hydrospice.library  # noqa: F401
-from hydrospice.analysis.compare import (RigModel, compare, measurements_from_frame,
+from hydrospice.analysis.compare import (compare, open_rig, measurements_from_frame,
                                          read_measurements, synthetic_measurements,
                                          write_measurements)
 from hydrospice.analysis.diagnose import diagnose, recalibrate, residual_structure
@@ -28,6 +28,7 @@ from hydrospice.analysis.effects_catalog import catalog, leakage_conductance
 
 DATA = Path(__file__).resolve().parent / "data"
 RIG = DATA / "hidden_rig.yaml"
+SPEC = DATA / "hidden_rig_map.yaml"      # the rig spec, also for edited copies of RIG
 NOISE = 0.002
 SEED = int(os.environ.get("HYDROSPICE_TEST_SEED", "8"))
 NPP = 12            # output points per period (means are exact integrals; small is enough)
@@ -49,7 +50,7 @@ def hidden_effect(key, rng, points):
         return {"type": "effects.PressureLoadFriction", **p,
                 "connect": {"flange": "unit.shaft", "A": "unit.A", "B": "unit.B"}}, p
     if key == "elastic_gap":
-        rigid = RigModel(RIG, overrides={"unit.pgap.h_PC": "26 um"}, n_per_period=NPP)
+        rigid = open_rig(RIG, overrides={"unit.pgap.h_PC": "26 um"}, n_per_period=NPP)
         pts = measurements_from_frame(points).data
         K = leakage_conductance(rigid, (pts, rigid.evaluate(pts), None))
         p = {"k": rng.uniform(4e-9, 8e-9)}
@@ -65,7 +66,7 @@ def hidden_effect(key, rng, points):
 def make_data(key, points, seed=SEED, distortion=None):
     rng = np.random.default_rng(seed)
     extra, truth = (None, {}) if key is None else hidden_effect(key, rng, points)
-    rig = RigModel(RIG, extra={"hidden": extra} if extra else None,
+    rig = open_rig(RIG, extra={"hidden": extra} if extra else None,
                    overrides={"unit.pgap.h_PC": "26 um"}, n_per_period=NPP)
     dist = distortion(rng) if distortion else None
     return synthetic_measurements(rig, points, noise=NOISE, seed=seed, extra_error=dist), truth
@@ -94,8 +95,8 @@ def check_found(d, key, tmp_path):
     # add it: the suggested netlist line (fitted values) and the re-fitted base parameter
     f = add_line(tmp_path, best.line)
     sets = {k: f"{v!r}" for k, v in best.base_values.items()}
-    rig = RigModel(f, overrides=sets, n_per_period=NPP)
-    c = compare(rig, d.meas, points=rig.correct_pressures(d.meas.data))
+    rig = open_rig(f, spec=SPEC, overrides=sets, n_per_period=NPP)
+    c = compare(rig, d.meas)
     rms = float(np.sqrt(np.nanmean(np.concatenate([c.errors[ch].to_numpy()
                                                    for ch in d.channels]) ** 2)))
     assert rms < 1.5 * NOISE, (best.line, c.summary())
@@ -254,20 +255,21 @@ def test_user_effect_from_own_file(tmp_path, monkeypatch, request):
                                    "connect: {flange: unit.shaft}}\n", 1)
     truth_rig = tmp_path / "truth.yaml"
     truth_rig.write_text(text)
-    meas = synthetic_measurements(RigModel(truth_rig, n_per_period=NPP), grid(), noise=NOISE,
+    meas = synthetic_measurements(open_rig(truth_rig, spec=SPEC, n_per_period=NPP), grid(), noise=NOISE,
                                   seed=SEED)
     csv = write_measurements(meas, tmp_path / "meas.csv")
     # the user's model: the rig plus the same one line, coefficient unknown (0)
     mine = tmp_path / "mine.yaml"
     mine.write_text(text.replace("k_w: 2.0e-4", "k_w: 0"))
-    fr = recalibrate(RigModel(mine, n_per_period=NPP), read_measurements(csv),
+    fr = recalibrate(open_rig(mine, spec=SPEC, n_per_period=NPP), read_measurements(csv),
                      ["windage.k_w=0:1e-3"], noise=NOISE)
     assert fr.values["windage.k_w"] == pytest.approx(2.0e-4, rel=0.1)
     assert fr.rms() < 1.5 * NOISE
     from hydrospice.cli.main import main
     out = tmp_path / "cmp"
     rc = main(["compare", str(mine), str(csv), "--fit", "windage.k_w=0:1e-3", "--before",
-               str(RIG), "--n-per-period", str(NPP), "--out", str(out), "--quiet"])
+               str(RIG), "--spec", str(SPEC), "--n-per-period", str(NPP), "--out", str(out),
+               "--quiet"])
     assert rc == 0
     js = json.loads((out / "report.json").read_text())
     before, after = js["comparisons"]
