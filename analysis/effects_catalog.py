@@ -35,8 +35,8 @@ import numpy as np
 import hydrospice.library  # noqa: F401  (registers the library, its effects among them)
 from hydrospice.components import REGISTRY
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.solver import plugins as netlist_plugins
 from hydrospice.solver.circuit import Mark
-from hydrospice.solver.netlist import _import_plugin
 
 
 @dataclass
@@ -214,7 +214,7 @@ BUILTIN = [
 def import_plugin(path) -> object:
     """Import a user's Python file once (shared with the netlist loader's plugin cache)."""
     path = Path(path).expanduser().resolve()
-    return _import_plugin(path, str(path), Mark(str(path)))
+    return netlist_plugins.import_plugin(path, str(path), Mark(str(path)))
 
 
 def discover_plugins(files=()) -> list:

@@ -21,6 +21,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
 __all__ = ["plot_map", "efficiency_maps", "loss_breakdown", "ripple_plots"]
 
@@ -42,7 +43,6 @@ def _dataset(obj):
     if hasattr(obj, "dataset") and callable(obj.dataset):
         return obj.dataset()
     if isinstance(obj, (str, Path)):
-        import xarray as xr
         return xr.load_dataset(obj, engine="scipy")
     return obj
 

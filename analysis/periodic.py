@@ -18,33 +18,38 @@ fraction changes by less than tol"; without ``scales`` the test is purely relati
 
 Cycle averages of quadratures (``m.integral`` in components: delivered mass, energy) are
 exact differences over the period; other outputs are averaged by the trapezoidal rule on
-the output grid. One compiled integrator serves every period and every parameter set: time
-is mapped onto the unit interval (t = t_a + tau T, right-hand side times T; t_a and T are
-two extra parameters, as ``solver.events.IntervalIntegrator``). With ``jit`` it is
-C-compiled once per model structure and settings on a machine: ``solver.integrate.
-make_integrator`` keeps it in an on-disk cache keyed by a hash of the DAE's expression graph.
+the output grid. One compiled integrator serves every period and every parameter set: the
+solver layer's interval integrator (``solver.interval.IntervalIntegrator``: time mapped onto
+the unit interval, t = t_a + tau T, right-hand side times T; t_a and T are two extra
+parameters). With ``jit`` it is C-compiled once per model structure and settings on a
+machine: ``solver.sundials.make_integrator`` keeps it in an on-disk cache keyed by a hash of
+the DAE's expression graph.
 
 Only what the averages and traces need is evaluated: the averaged outputs that are not
 quadratures, by a function of those outputs alone (not the model's full output vector).
 
-Restarts (models with algebraic unknowns, IDAS). Every period starts from algebraic values
-made consistent by our own Newton solve at the start time (residual below ``Z_TOL``), and
-IDAS then starts without its initial-value correction (``calc_ic`` off): IDACalcIC's line
-search failed on restarts from perfectly consistent values (residual 4e-13) of the
-SH7V55-like unit at 25 % displacement and 225 bar, every point of that pressure. Only a
-start that Newton cannot make consistent (a cold start far from the solution) goes through
-IDACalcIC (a second integrator, compiled when first needed). Measured on the unit: with and
-without IDACalcIC the cycle means agree to 1e-7 (the integration noise at rtol 1e-8) with
-the same number of steps.
+Restarts (models with algebraic unknowns, IDAS): the interval integrator's restart policy
+(``solver.interval``, 4.) with ``calc_ic=False``. Every period starts from algebraic values
+made consistent by the solver layer's Newton routine at the start time (residual below
+``solver.interval.Z_TOL``), and IDAS then starts without its initial-value correction:
+IDACalcIC's line search failed on restarts from perfectly consistent values (residual
+4e-13) of the SH7V55-like unit at 25 % displacement and 225 bar, every point of that
+pressure. Only a start that Newton cannot make consistent (a cold start far from the
+solution) goes through IDACalcIC (a second integrator, compiled when first needed).
+Measured on the unit: with and without IDACalcIC the cycle means agree to 1e-7 (the
+integration noise at rtol 1e-8) with the same number of steps.
 """
 from __future__ import annotations
 
+import difflib
+import time as _time
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from hydrospice.ports.errors import SolverError
+from hydrospice.solver.interval import IntervalIntegrator
 
 
 @dataclass
@@ -63,86 +68,6 @@ class PeriodicResult:
     settle: float = 0.0                  # fraction of a period integrated before them
     trajectory: tuple | None = None      # (t, X, Z) of the last period: outputs re-evaluated
     #                                      on it for parameters that change no state
-
-
-class PeriodIntegrator:
-    """One compiled integrator for any interval [t_a, t_a + dt] (time mapped onto tau in
-    [0, 1]), built through ``make_integrator`` (disk cache of JIT builds); output at
-    ``tau_grid``. ``run`` polishes the algebraic start values first (IDAS)."""
-
-    def __init__(self, model, settings, tau_grid=(1.0,), extra_quad=None):
-        from hydrospice.solver.events import interval_dae
-        from hydrospice.solver.integrate import _opts, make_integrator
-        m = self.model = model
-        quad = m.quad if extra_quad is None or not extra_quad.numel() else \
-            ca.vertcat(m.quad, extra_quad)
-        self.n_quad = int(quad.numel())
-        dae, self.solver = interval_dae(m, quad)
-        opts = _opts(settings, None, dae=not m.is_ode)
-        self.tau_grid = list(map(float, tau_grid))
-        self._dae, self._opts = dae, dict(opts)
-        if not m.is_ode:
-            # the start is made consistent by consistent_z (below); IDACalcIC only where
-            # that Newton solve does not converge (self.F_ic, compiled when first needed)
-            opts["calc_ic"] = False
-        self.F = make_integrator("Fper", self.solver, dae, 0.0, self.tau_grid, opts)
-        self._F_ic = None
-        self._rf = None
-        self.last = None                     # which integrator ran last
-
-    @property
-    def F_ic(self):
-        """The same integrator with IDAS' initial-value correction (IDACalcIC) on."""
-        if self._F_ic is None:
-            from hydrospice.solver.integrate import make_integrator
-            self._F_ic = make_integrator("Fper_ic", self.solver, self._dae, 0.0, self.tau_grid,
-                                         self._opts)
-        return self._F_ic
-
-    #: largest residual of the algebraic equations (scaled, in their own units) accepted as
-    #: consistent for a start without IDACalcIC
-    Z_TOL = 1e-8
-
-    def consistent_z(self, t, xs, zs, p, check=False):
-        """Newton on 0 = alg(t, xs, z, p) from ``zs``; returns ``zs`` itself when Newton
-        does not improve it (``check``: (z, consistent?))."""
-        m = self.model
-        if m.is_ode or not len(m.z):
-            return (zs, True) if check else zs
-        if self._rf is None:
-            g = ca.Function("g", [m.zs, ca.vertcat(m.xs, m.p, m.t)], [m.alg])
-            self._g = g
-            self._rf = ca.rootfinder("rf_per", "newton", g, {
-                "error_on_fail": False, "max_iter": 50, "abstol": 1e-14,
-                "abstolStep": 1e-16})
-        from hydrospice.solver.integrate import capture_stderr
-        par = np.concatenate([xs, p, [t]])
-        with capture_stderr():
-            z = np.array(self._rf(zs, par)).ravel()
-        r0 = np.abs(np.array(self._g(zs, par)).ravel()).max()
-        r1 = np.abs(np.array(self._g(z, par)).ravel()).max() if np.all(np.isfinite(z)) \
-            else np.inf
-        z, r = (z, r1) if r1 <= r0 else (zs, r0)
-        return (z, bool(r <= self.Z_TOL)) if check else z
-
-    def run(self, ta, tb, xs, zs, p):
-        """Integrate from ta to tb; returns (X, Z, Q) at the tau grid (columns)."""
-        from hydrospice.solver.events import call_interval
-        args = {"x0": xs, "p": np.concatenate([p, [ta, tb - ta]])}
-        F = self.F
-        if not self.model.is_ode:
-            args["z0"], ok = self.consistent_z(ta, xs, zs, p, check=True)
-            if not ok:
-                F = self.F_ic
-        self.last = F
-        self.z_start = args.get("z0")           # the algebraic values the run started from
-        return call_interval(F, self.model, ta, tb, args, len(self.tau_grid), self.n_quad)
-
-    def steps(self) -> int:
-        try:
-            return int((self.last or self.F).stats().get("nsteps", 0))
-        except Exception:
-            return 0
 
 
 class PeriodicRunner:
@@ -169,7 +94,8 @@ class PeriodicRunner:
             m = model
             v = m.values_fn(m.t, m.xs, m.zs, m.p)
             extra = v[[m.value_names.index(o) for o in self.quad_outputs]]
-        self.integ = PeriodIntegrator(model, s, self.tau[1:], extra)
+        self.integ = IntervalIntegrator(model, s, self.tau[1:], extra_quad=extra, calc_ic=False,
+                                        name="Fper")
         self._values_map = None
         self._selected = {}               # tuple of value names -> mapped Function
 
@@ -199,7 +125,7 @@ class PeriodicRunner:
         X = np.hstack([xs[:, None], Xr])
         # at the start: the algebraic values the integration started from (consistent with
         # xs), not the first output's
-        z0 = getattr(self.integ, "z_start", None)
+        z0 = self.integ.z_start
         Z = (np.hstack([np.asarray(z0, float).reshape(-1, 1), Zr]) if z0 is not None and
              np.size(z0) == Zr.shape[0] else np.hstack([Zr[:, :1], Zr])) if Zr.size else \
             np.zeros((0, self.n + 1))
@@ -208,6 +134,23 @@ class PeriodicRunner:
         f = self.values_map if names is None else self.selected_values(names)
         V = np.array(f(t, X, Z, np.repeat(p[:, None], self.n + 1, 1)))
         return t, X, Z, Q, V
+
+    def _names(self, outputs, traces):
+        """(quadratures, value outputs) of a run: the averaged outputs that are integrated,
+        and those averaged on the grid with the traces; unknown names are errors."""
+        m = self.model
+        qnames = list(m.quad_names) + self.quad_outputs
+        for o in outputs:
+            if o not in qnames and o not in m.value_names:
+                close = difflib.get_close_matches(o, qnames + m.value_names, n=3)
+                raise SolverError(f"no output {o!r} to average" +
+                                  (f"; did you mean {', '.join(close)}?" if close else ""))
+        for o in traces or ():
+            if o not in m.value_names:
+                raise SolverError(f"no output {o!r} for a trace")
+        vnames = list(dict.fromkeys([o for o in outputs if o not in qnames] +
+                                    [o for o in (traces or ()) if o in m.value_names]))
+        return qnames, vnames
 
     def one_period(self, t_a, T, xs, zs, p):
         """(t, X, Z, Q, V) of one period with ALL outputs in V (rows: model.value_names)."""
@@ -229,26 +172,14 @@ class PeriodicRunner:
         the caller sees is kept: ``xs_end``/``t_end`` are the state j output steps before
         the end (at t0 + k T, the phase of a run without settle) and the traces are rotated
         by j steps onto that phase (exact at periodic steady state)."""
-        import time as _time
         tic = _time.perf_counter()
         m = self.model
         p = m.param_values if p is None else np.asarray(p, float)
         xs = np.array(m.x0(p)).ravel() if xs0 is None else np.asarray(xs0, float)
         zs = (np.array(m.z0(p)).ravel() if zs0 is None else np.asarray(zs0, float)) \
             if not m.is_ode else np.zeros(0)
-        qnames = list(m.quad_names) + self.quad_outputs
-        for o in outputs:
-            if o not in qnames and o not in m.value_names:
-                import difflib
-                close = difflib.get_close_matches(o, qnames + m.value_names, n=3)
-                raise SolverError(f"no output {o!r} to average" +
-                                  (f"; did you mean {', '.join(close)}?" if close else ""))
+        qnames, vnames = self._names(outputs, traces)
         scales = dict(scales or {})
-        vnames = list(dict.fromkeys([o for o in outputs if o not in qnames] +
-                                    [o for o in (traces or ()) if o in m.value_names]))
-        for o in traces or ():
-            if o not in m.value_names:
-                raise SolverError(f"no output {o!r} for a trace")
         prev = None
         history = []
         t_a = t0

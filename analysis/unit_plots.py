@@ -21,14 +21,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+
+from hydrospice.solver.results import Result
 
 
 def load_result(path):
     """A saved run (results.parquet or results.csv, or the folder holding them) as a
     ``Result`` (column headers ``name [unit]``)."""
-    import pandas as pd
-
-    from hydrospice.solver.results import Result
     path = Path(path)
     if path.is_dir():
         cand = [path / "results.parquet", path / "results.csv"]

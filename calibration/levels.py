@@ -21,36 +21,37 @@ parameters (final population; linearised standard deviations and correlations fr
 residual Jacobian at the optimum - which parameters the data pin down), and a confirmation
 of every reported optimum by full simulations (periodic convergence) at the calibration and
 validation points. Checkpoint after every generation (``out/checkpoint.pkl`` and a JSON
-sidecar); ``resume=True`` continues an interrupted run.
+sidecar, ``checkpoint.py``); ``resume=True`` continues an interrupted run. The spread of the
+parameters is computed in ``spread.py``.
 """
 from __future__ import annotations
 
-import json
-import math
-import os
+import difflib
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.ports.units import convert, parse_quantity
 
+from .checkpoint import Checkpoint
 from .evaluate import Evaluator, Reference
 from .executors import make_executor
-from .optimize import (Job, dumps, front_of, loads, make_algorithm, objectives, refine_job,
-                       run_jobs)
+from .lookup import LookupTable
+from .optimize import Job, front_of, make_algorithm, objectives, refine_job, run_jobs
 from .problem import CalibrationProblem, ProblemError
+from .report import write_reports
 from .rig import CalRig, init_worker, register_rig
-
-CHECKPOINT_FORMAT = 1
+from .spread import parameter_spread
 
 
 # ====================================================================== checks
 def check_parameters(problem: CalibrationProblem, rig: CalRig):
     """Targets exist and share a unit; bounds in that unit and inside the parameters'
     declared bounds; fixed parameters exist and are not free or operating ones."""
-    from hydrospice.ports.units import parse_quantity
     m = rig.model
     table = m.structure.table.params
     used = {}
@@ -98,7 +99,6 @@ def check_parameters(problem: CalibrationProblem, rig: CalRig):
                 raise err(ps, "bounds", f"upper bound above the highest value of {t} "
                                         f"({sp.upper:g} {sp.unit})", ps.bounds_mark)
         if ps.unit != "1":
-            from hydrospice.ports.units import convert
             try:
                 convert(1.0, ps.target_unit, ps.unit)
             except Exception:
@@ -109,7 +109,6 @@ def check_parameters(problem: CalibrationProblem, rig: CalRig):
         where = dict(file=problem.file, line=mk[0] if mk else None,
                      column=mk[1] if mk else None, item=f"fixed.{k}")
         if k not in m.param_names:
-            import difflib
             close = difflib.get_close_matches(k, m.param_names, n=3)
             raise ProblemError("no such model parameter" +
                                (f"; did you mean {', '.join(close)}?" if close else ""), **where)
@@ -202,68 +201,6 @@ def plan_stages(problem: CalibrationProblem, rig: CalRig, effs):
     return st, info, mode, notes
 
 
-# ====================================================================== checkpoint
-class Checkpoint:
-    def __init__(self, out: Path, digest: str):
-        self.path = out / "checkpoint.pkl"
-        self.json = out / "checkpoint.json"
-        self.digest = digest
-
-    def load(self):
-        if not self.path.exists():
-            return None
-        state = loads(self.path.read_bytes())
-        if state.get("format") != CHECKPOINT_FORMAT:
-            raise ProblemError(f"{self.path}: checkpoint of another format; remove it to "
-                               "start again")
-        if state.get("digest") != self.digest:
-            raise ProblemError(f"{self.path}: the checkpoint belongs to another problem (the "
-                               "problem file, its measurements or the rig changed); remove it "
-                               "or run without --resume to start again")
-        return state
-
-    def save(self, state: dict):
-        state = dict(state, format=CHECKPOINT_FORMAT, digest=self.digest)
-        blob = dumps(state)
-        _atomic_write(self.path, blob)
-        side = {"format": CHECKPOINT_FORMAT, "digest": self.digest, "stage": state["stage"],
-                "written": _time.strftime("%Y-%m-%d %H:%M:%S"),
-                "jobs": [_job_json(j) for j in (state.get("jobs") or [])],
-                "tracks": state.get("tracks"), "stage_results": state.get("stage_results")}
-        _atomic_write(self.json, json.dumps(side, indent=1, default=_jsonable).encode())
-
-
-def _job_json(j: Job):
-    alg = j.alg
-    if alg is None:             # a refinement-only stage
-        return {"name": j.name, "generation": 0, "done": j.done, "evals": j.evals,
-                "history": j.history}
-    d = {"name": j.name, "generation": int(alg.n_iter - 1) if alg.n_iter else 0,
-         "done": j.done, "evals": j.evals, "history": j.history}
-    if alg.pop is not None and len(alg.pop):
-        d["population"] = {"X": alg.pop.get("X").tolist(), "F": alg.pop.get("F").tolist()}
-    if alg.random_state is not None:
-        d["rng"] = alg.random_state.bit_generator.state
-    return d
-
-
-def _jsonable(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    return str(o)
-
-
-def _atomic_write(path: Path, data: bytes):
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 # ====================================================================== the run
 @dataclass
 class CalibrationResult:
@@ -294,10 +231,6 @@ class CalibrationResult:
         return {ps.name: float(v) for ps, v in zip(self.parameters, self.theta(track))}
 
 
-def _theta_mid(params):
-    return np.array([0.5 * (p.lower + p.upper) for p in params])
-
-
 def theta_reference(params, rig):
     """Where the reference states are computed: the rig's own values of the free parameters
     (its netlist's, which its author has run), clipped into the bounds."""
@@ -315,8 +248,70 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
     t_start = _time.perf_counter()
     out = Path(out or problem.out or Path("out") / "calibration" / problem.name)
     out.mkdir(parents=True, exist_ok=True)
+    rig = _make_rig(problem)
+    register_rig(rig)
+    check_parameters(problem, rig)
+    pts, ops, cal, val, effs, notes = _operating_points(problem, rig)
+    stages, info, mode, n2 = plan_stages(problem, rig, effs)
+    notes += n2
+    params = problem.parameters
+    ck = Checkpoint(out, problem.digest())
+    state = ck.load() if resume else None
+    if resume and state is None:
+        notes.append("--resume: no checkpoint found, started from the beginning")
+    if not resume and ck.path.exists():
+        ck.path.unlink()
+    theta_mid = theta_reference(params, rig)
+    if problem.level == "second":
+        tracks = [{"name": "all points", "points": cal, "theta": theta_mid.tolist()}]
+    else:
+        tracks = [{"name": pts[k].id, "points": [k], "theta": theta_mid.tolist()} for k in cal]
+    n_workers = workers if workers is not None else problem.workers
+    exf = executor_factory or make_executor
+    with exf(n_workers, scheduler, init_worker, (rig.ref, rig.payload())) as (ex, nw):
+        E = Evaluator(rig, params, ops, ex, nw, fast_path=problem.fast_path)
+        _restore_references(E, state)
+        phases = {}
+        tph = _time.perf_counter()
+        phases["startup_s"] = tph - t_start
+        _reference_states(E, theta_mid, pts, len(ops), progress)
+        phases["references_s"] = _time.perf_counter() - tph
+        fingerprint = rig.payload()["key"]
+        if state is not None and state.get("model") not in (None, fingerprint):
+            notes.append("the model assembled differently in this process than in the run "
+                         "that wrote the checkpoint (solver/structure.py depends on "
+                         "PYTHONHASHSEED for DAE models): the resumed result may differ from an "
+                         "uninterrupted one in the last digits; run with PYTHONHASHSEED=0 (the "
+                         "hydrospice command does)")
+        saved = {"refs": _refs_json(E), "model": fingerprint}
+        tracks, stage_results = _run_stages(problem, E, stages, tracks, state, ck, saved, pts,
+                                            phases, progress)
+        # ---- spread / identifiability
+        tph = _time.perf_counter()
+        spread = []
+        for ti, tr in enumerate(tracks):
+            spread.append(parameter_spread(problem, E, tr, stages, stage_results, ti, pts))
+        phases["spread_s"] = _time.perf_counter() - tph
+        tph = _time.perf_counter()
+        confirmed, lookup = _confirm(problem, E, tracks, pts, val, len(ops), progress)
+        phases["confirm_s"] = _time.perf_counter() - tph
+        stats = E.stats.as_dict()
+        stats["phases"] = phases
+        stats.update(workers=nw, executor="dask" if scheduler else (
+            "in-process" if nw <= 1 else "process pool"),
+            wall_s=_time.perf_counter() - t_start)
+    result = CalibrationResult(problem, out, problem.level, mode, params, tracks,
+                               stage_results, confirmed, pts, cal, val, info, spread, stats,
+                               notes, lookup=lookup)
+    write_reports(result)
+    return result
+
+
+def _make_rig(problem: CalibrationProblem) -> CalRig:
+    """The problem's rig; its errors on ``rig.temperature`` and ``rig.periodic`` point at
+    the problem file."""
     try:
-        rig = CalRig(problem.rig)
+        return CalRig(problem.rig)
     except HydrospiceError as exc:
         msg = exc.message if hasattr(exc, "message") else str(exc)
         marks = getattr(problem, "_marks", {})
@@ -326,8 +321,12 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
                 raise ProblemError(msg, file=problem.file, line=mk[0] if mk else None,
                                    column=mk[1] if mk else None) from None
         raise
-    register_rig(rig)
-    check_parameters(problem, rig)
+
+
+def _operating_points(problem: CalibrationProblem, rig: CalRig):
+    """``(pts, ops, cal, val, effs, notes)``: the measured points (calibration first, then
+    the other validation points), their operating points, the indices of the calibration
+    and of the validation points, the efficiencies measured, and notes on the way."""
     ms, cal_pts, val_pts, notes = problem.load_points(rig.mode)
     for e in ms.rejected:
         notes.append(f"rejected: {e}")
@@ -345,194 +344,177 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
     if not effs:
         raise ProblemError(f"the calibration points have none of the efficiencies "
                            f"{', '.join(problem.efficiencies)}", file=problem.file)
-    stages, info, mode, n2 = plan_stages(problem, rig, effs)
-    notes += n2
+    return pts, ops, cal, val, effs, notes
+
+
+def _restore_references(E: Evaluator, state):
+    """The reference states of a checkpoint, if it has them."""
+    if state is not None and state.get("refs"):
+        E.refs = {int(k): Reference(np.asarray(r["xs"]), np.asarray(r["zs"]), r["t_end"],
+                                    r["periods"], r["converged"], r.get("error"),
+                                    None if r.get("Z") is None else np.asarray(r["Z"]))
+                  for k, r in state["refs"].items()}
+
+
+def _reference_states(E: Evaluator, theta_mid, pts, n_ops, progress):
+    """Compute the reference states still missing; a failed one is a ProblemError."""
+    if len(E.refs) < n_ops:
+        rb = _bar(progress, n_ops, "reference states", "pt")
+        E.references(theta_mid, rb)
+        if rb is not None:
+            rb.close()
+    bad = [k for k, r in E.refs.items() if r.error]
+    if bad:
+        raise ProblemError("the reference simulation failed at " + "; ".join(
+            f"{pts[k].file}:{pts[k].line} ({pts[k].label()}): {E.refs[k].error}"
+            for k in bad))
+
+
+def _refs_json(E: Evaluator) -> dict:
+    return {k: {"xs": r.xs.tolist(), "zs": r.zs.tolist(), "t_end": r.t_end,
+                "periods": r.periods, "converged": r.converged, "error": r.error, "Z": r.Z}
+            for k, r in E.refs.items()}
+
+
+def _run_stages(problem, E, stages, tracks, state, ck, saved, pts, phases, progress):
+    """The GA (and refinement) of every stage from the checkpoint's one on, saving a
+    checkpoint after every generation and stage. Returns ``(tracks, stage_results)``."""
     params = problem.parameters
     lower = np.array([p.lower for p in params])
     upper = np.array([p.upper for p in params])
-    ck = Checkpoint(out, problem.digest())
-    state = ck.load() if resume else None
-    if resume and state is None:
-        notes.append("--resume: no checkpoint found, started from the beginning")
-    if not resume and ck.path.exists():
-        ck.path.unlink()
-    theta_mid = theta_reference(params, rig)
-    if problem.level == "second":
-        tracks = [{"name": "all points", "points": cal, "theta": theta_mid.tolist()}]
-    else:
-        tracks = [{"name": pts[k].id, "points": [k], "theta": theta_mid.tolist()} for k in cal]
     stage_results = []
-    bar = None
-    n_workers = workers if workers is not None else problem.workers
-    exf = executor_factory or make_executor
-    with exf(n_workers, scheduler, init_worker, (rig.ref, rig.payload())) as (ex, nw):
-        E = Evaluator(rig, params, ops, ex, nw, fast_path=problem.fast_path)
-        # ---- reference states
-        if state is not None and state.get("refs"):
-            E.refs = {int(k): Reference(np.asarray(r["xs"]), np.asarray(r["zs"]), r["t_end"],
-                                        r["periods"], r["converged"], r.get("error"),
-                                        None if r.get("Z") is None else np.asarray(r["Z"]))
-                      for k, r in state["refs"].items()}
-        phases = {}
-        tph = _time.perf_counter()
-        phases["startup_s"] = tph - t_start
-        if len(E.refs) < len(ops):
-            rb = _bar(progress, len(ops), "reference states", "pt")
-            E.references(theta_mid, rb)
-            if rb is not None:
-                rb.close()
-        bad = [k for k, r in E.refs.items() if r.error]
-        if bad:
-            raise ProblemError("the reference simulation failed at " + "; ".join(
-                f"{pts[k].file}:{pts[k].line} ({pts[k].label()}): {E.refs[k].error}"
-                for k in bad))
-        phases["references_s"] = _time.perf_counter() - tph
-        tph = _time.perf_counter()
-        fingerprint = rig.payload()["key"]
-        if state is not None and state.get("model") not in (None, fingerprint):
-            notes.append("the model assembled differently in this process than in the run "
-                         "that wrote the checkpoint (solver/structure.py depends on "
-                         "PYTHONHASHSEED for DAE models): the resumed result may differ from an "
-                         "uninterrupted one in the last digits; run with PYTHONHASHSEED=0 (the "
-                         "hydrospice command does)")
-        refs_json = {k: {"xs": r.xs.tolist(), "zs": r.zs.tolist(), "t_end": r.t_end,
-                         "periods": r.periods, "converged": r.converged, "error": r.error,
-                         "Z": r.Z}
-                     for k, r in E.refs.items()}
-        start_stage = 0
+    start_stage = 0
+    jobs = None
+    if state is not None:
+        start_stage = state["stage"]
+        tracks = state["tracks"]
+        stage_results = state["stage_results"]
+        jobs = state.get("jobs")
+    gens = [0 if st.refine_only else problem.generations for st in stages]
+    total = sum(gens)
+    done_gens = sum(gens[:start_stage]) + (
+        max(j.history[-1]["gen"] for j in jobs if j.history) if jobs and any(
+            j.history for j in jobs) else 0)
+    bar = _bar(progress, total, problem.name, "gen", initial=done_gens)
+    for si in range(start_stage, len(stages)):
+        stage = stages[si]
+        if jobs is None:
+            jobs = _stage_jobs(problem, E, stage, si, tracks, lower, upper, pts)
+
+        def save(jobs_, si=si):
+            ck.save({"stage": si, "jobs": jobs_, "tracks": tracks,
+                     "stage_results": stage_results, **saved})
+
+        t_ga = _time.perf_counter()
+        sims0 = E.stats.simulated
+        run_jobs(jobs, E, pts, checkpoint=save, progress=bar,
+                 label=f"stage {si + 1}/{len(stages)} " if len(stages) > 1 else "")
+        phases[f"stage{si + 1}_ga_s"] = _time.perf_counter() - t_ga
+        t_ga = _time.perf_counter()
+        res = _stage_result(problem, E, stage, jobs, tracks, pts)
+        phases[f"stage{si + 1}_refine_s"] = _time.perf_counter() - t_ga
+        res["simulations"] = E.stats.simulated - sims0
+        stage_results.append(res)
         jobs = None
-        if state is not None:
-            start_stage = state["stage"]
-            tracks = state["tracks"]
-            stage_results = state["stage_results"]
-            jobs = state.get("jobs")
-        gens = [0 if st.refine_only else problem.generations for st in stages]
-        total = sum(gens)
-        done_gens = sum(gens[:start_stage]) + (
-            max(j.history[-1]["gen"] for j in jobs if j.history) if jobs and any(
-                j.history for j in jobs) else 0)
-        bar = _bar(progress, total, problem.name, "gen", initial=done_gens)
-        for si in range(start_stage, len(stages)):
-            stage = stages[si]
-            if jobs is None:
-                jobs = []
-                for ti, tr in enumerate(tracks):
-                    j = Job(f"{tr['name']}: {stage.name}", tr["points"], stage.free,
-                            np.asarray(tr["theta"], float), lower[stage.free],
-                            upper[stage.free], stage.effs, stage.pareto,
-                            seed=problem.seed + 7919 * ti + 104729 * si)
-                    if stage.refine_only:
-                        x = j.x_of(j.base)
-                        F, _ = objectives(E, j, [x], pts)
-                        j.done = True
-                        j.result = {"x": x.tolist(), "F": float(F[0].sum()),
-                                    "theta": j.base.tolist()}
-                    else:
-                        j.alg = make_algorithm(j, problem.population, problem.generations)
-                    jobs.append(j)
+        ck.save({"stage": si + 1, "jobs": None, "tracks": tracks,
+                 "stage_results": stage_results, **saved})
+    if bar is not None:
+        bar.close()
+    return tracks, stage_results
 
-            def save(jobs_, si=si):
-                ck.save({"stage": si, "jobs": jobs_, "tracks": tracks,
-                         "stage_results": stage_results, "refs": refs_json,
-                         "model": fingerprint})
 
-            t_ga = _time.perf_counter()
-            sims0 = E.stats.simulated
-            run_jobs(jobs, E, pts, checkpoint=save, progress=bar,
-                     label=f"stage {si + 1}/{len(stages)} " if len(stages) > 1 else "")
-            phases[f"stage{si + 1}_ga_s"] = _time.perf_counter() - t_ga
-            t_ga = _time.perf_counter()
-            # ---- refinement, results
-            res = {"name": stage.name, "effs": stage.effs, "free": [params[i].name
-                                                                    for i in stage.free],
-                   "pareto": stage.pareto, "refine_only": stage.refine_only, "jobs": []}
-            for ti, j in enumerate(jobs):
-                jr = {"name": j.name, "ga": dict(j.result), "history": j.history,
-                      "evals": j.evals}
-                theta = np.asarray(j.result["theta"], float)
-                method = problem.refine
-                if stage.refine_only and method == "none":
-                    method = "least-squares"
-                if method != "none":
-                    rr = refine_job(j, E, pts, method, problem.refine_maxfev)
-                    jr["refined"] = rr
-                    if rr["improved"]:
-                        theta = np.asarray(rr["theta"], float)
-                if stage.pareto:
-                    jr["front"] = front_of(j)
-                if j.alg is not None:
-                    jr["population"] = {"X": [j.theta(x).tolist() for x in j.alg.pop.get("X")],
-                                        "F": j.alg.pop.get("F").tolist()}
-                else:
-                    jr["population"] = {"X": [j.result["theta"]], "F": [[j.result["F"]]]}
-                jr["theta"] = theta.tolist()
-                tracks[ti]["theta"] = theta.tolist()
-                res["jobs"].append(jr)
-            phases[f"stage{si + 1}_refine_s"] = _time.perf_counter() - t_ga
-            res["simulations"] = E.stats.simulated - sims0
-            stage_results.append(res)
-            jobs = None
-            ck.save({"stage": si + 1, "jobs": None, "tracks": tracks,
-                     "stage_results": stage_results, "refs": refs_json,
-                     "model": fingerprint})
-        if bar is not None:
-            bar.close()
-        # ---- spread / identifiability
-        tph = _time.perf_counter()
-        spread = []
-        for ti, tr in enumerate(tracks):
-            spread.append(_spread(problem, E, tr, stages, stage_results, ti, pts))
-        phases["spread_s"] = _time.perf_counter() - tph
-        tph = _time.perf_counter()
-        # ---- confirmation by full simulations
-        lookup = None
-        confirmed = {}
-        if problem.confirm:
-            thetas = {}
-            if problem.level == "second":
-                for k in range(len(ops)):
-                    thetas[k] = tracks[0]["theta"]
-            else:
-                lookup = make_lookup(tracks, pts, params)
-                for tr in tracks:
-                    thetas[tr["points"][0]] = tr["theta"]
-                for k in val:
-                    if k not in thetas:
-                        p = pts[k]
-                        v = lookup(abs(p.n_rpm), p.dp / 1e5, p.V_frac)
-                        thetas[k] = [v[ps.name] for ps in params]
-            cb = _bar(progress, len(thetas), "confirmation", "pt")
-            confirmed = E.confirm(thetas, cb)
-            if cb is not None:
-                cb.close()
-            for k, th in thetas.items():
-                confirmed[k]["theta"] = list(map(float, th))
-        elif problem.level == "first":
+def _stage_jobs(problem, E, stage, si, tracks, lower, upper, pts) -> list:
+    """One job per track for stage ``si``: a GA, or (refinement-only stage) its start."""
+    jobs = []
+    for ti, tr in enumerate(tracks):
+        j = Job(f"{tr['name']}: {stage.name}", tr["points"], stage.free,
+                np.asarray(tr["theta"], float), lower[stage.free],
+                upper[stage.free], stage.effs, stage.pareto,
+                seed=problem.seed + 7919 * ti + 104729 * si)
+        if stage.refine_only:
+            x = j.x_of(j.base)
+            F, _ = objectives(E, j, [x], pts)
+            j.done = True
+            j.result = {"x": x.tolist(), "F": float(F[0].sum()),
+                        "theta": j.base.tolist()}
+        else:
+            j.alg = make_algorithm(j, problem.population, problem.generations)
+        jobs.append(j)
+    return jobs
+
+
+def _stage_result(problem, E, stage, jobs, tracks, pts) -> dict:
+    """Refine every job of a finished stage; the stage's record (the tracks' parameters
+    are set to its result)."""
+    params = problem.parameters
+    res = {"name": stage.name, "effs": stage.effs, "free": [params[i].name
+                                                            for i in stage.free],
+           "pareto": stage.pareto, "refine_only": stage.refine_only, "jobs": []}
+    for ti, j in enumerate(jobs):
+        jr = {"name": j.name, "ga": dict(j.result), "history": j.history,
+              "evals": j.evals}
+        theta = np.asarray(j.result["theta"], float)
+        method = problem.refine
+        if stage.refine_only and method == "none":
+            method = "least-squares"
+        if method != "none":
+            rr = refine_job(j, E, pts, method, problem.refine_maxfev)
+            jr["refined"] = rr
+            if rr["improved"]:
+                theta = np.asarray(rr["theta"], float)
+        if stage.pareto:
+            jr["front"] = front_of(j)
+        if j.alg is not None:
+            jr["population"] = {"X": [j.theta(x).tolist() for x in j.alg.pop.get("X")],
+                                "F": j.alg.pop.get("F").tolist()}
+        else:
+            jr["population"] = {"X": [j.result["theta"]], "F": [[j.result["F"]]]}
+        jr["theta"] = theta.tolist()
+        tracks[ti]["theta"] = theta.tolist()
+        res["jobs"].append(jr)
+    return res
+
+
+def _confirm(problem, E, tracks, pts, val, n_ops, progress):
+    """Confirmation of the reported sets by full simulations (``problem.confirm``) at the
+    calibration and validation points, the latter with interpolated sets at the first
+    level. Returns ``(confirmed, lookup)`` (the first level's lookup table, else None)."""
+    params = problem.parameters
+    lookup = None
+    confirmed = {}
+    if problem.confirm:
+        thetas = {}
+        if problem.level == "second":
+            for k in range(n_ops):
+                thetas[k] = tracks[0]["theta"]
+        else:
             lookup = make_lookup(tracks, pts, params)
-        phases["confirm_s"] = _time.perf_counter() - tph
-        stats = E.stats.as_dict()
-        stats["phases"] = phases
-        stats.update(workers=nw, executor="dask" if scheduler else (
-            "in-process" if nw <= 1 else "process pool"),
-            wall_s=_time.perf_counter() - t_start)
-    result = CalibrationResult(problem, out, problem.level, mode, params, tracks,
-                               stage_results, confirmed, pts, cal, val, info, spread, stats,
-                               notes, lookup=lookup)
-    from .report import write_reports
-    write_reports(result)
-    return result
+            for tr in tracks:
+                thetas[tr["points"][0]] = tr["theta"]
+            for k in val:
+                if k not in thetas:
+                    p = pts[k]
+                    v = lookup(abs(p.n_rpm), p.dp / 1e5, p.V_frac)
+                    thetas[k] = [v[ps.name] for ps in params]
+        cb = _bar(progress, len(thetas), "confirmation", "pt")
+        confirmed = E.confirm(thetas, cb)
+        if cb is not None:
+            cb.close()
+        for k, th in thetas.items():
+            confirmed[k]["theta"] = list(map(float, th))
+    elif problem.level == "first":
+        lookup = make_lookup(tracks, pts, params)
+    return confirmed, lookup
 
 
 def _bar(progress, total, desc, unit, initial=0):
     if not progress:
         return None
-    from tqdm import tqdm
     return tqdm(total=total, initial=initial, desc=desc, unit=unit, dynamic_ncols=True,
                 leave=True)
 
 
 def make_lookup(tracks, pts, params):
-    from .lookup import LookupTable
     X = np.array([[abs(pts[t["points"][0]].n_rpm), pts[t["points"][0]].dp / 1e5,
                    pts[t["points"][0]].V_frac] for t in tracks])
     Y = np.array([t["theta"] for t in tracks])
@@ -540,98 +522,3 @@ def make_lookup(tracks, pts, params):
                        {p.name: list(p.targets) for p in params},
                        {p.name: p.target_unit for p in params},
                        [pts[t["points"][0]].id for t in tracks], X, Y)
-
-
-# ====================================================================== spread
-def _spread(problem, E, track, stages, stage_results, ti, pts):
-    """Per parameter: final-population spread (std, min, max) of the stage that fitted it,
-    and (``identifiability``) the linearised standard deviation from the residual Jacobian
-    at the optimum, the correlations, and whether the data pin the parameter down."""
-    params = problem.parameters
-    theta = np.asarray(track["theta"], float)
-    out = {"parameters": {}, "stages": []}
-    for stage, sr in zip(stages, stage_results):
-        pop = np.asarray(sr["jobs"][ti]["population"]["X"], float)
-        for i in ([] if stage.refine_only else stage.free):
-            ps = params[i]
-            col = pop[:, i]
-            out["parameters"][ps.name] = {
-                "value": float(theta[i]), "population_std": float(col.std()),
-                "population_min": float(col.min()), "population_max": float(col.max()),
-                "stage": stage.name}
-        if not problem.identifiability:
-            continue
-        out["stages"].append(_linearised(E, track["points"], theta, stage, params, pts, out))
-    return out
-
-
-def _linearised(E, points, theta, stage, params, pts, out):
-    free = stage.free
-    h = np.array([1e-3 * (params[i].upper - params[i].lower) for i in free])
-    reqs = []
-    for a, i in enumerate(free):
-        for sgn in (1, -1):
-            th = theta.copy()
-            th[i] = np.clip(th[i] + sgn * h[a], params[i].lower, params[i].upper)
-            reqs += [(th, k) for k in points]
-    reqs += [(theta, k) for k in points]
-    res = E.evaluate(reqs, effs=stage.effs)
-    npnt = len(points)
-
-    def resid(block):
-        r = []
-        for k, rr in zip(points, block):
-            for e in stage.effs:
-                exp = getattr(pts[k], e)
-                if exp is not None:
-                    r.append((rr[e] - exp) / exp)
-        return np.array(r)
-
-    r0 = resid(res[-npnt:])
-    J = []
-    for a, i in enumerate(free):
-        rp = resid(res[2 * a * npnt:(2 * a + 1) * npnt])
-        rm = resid(res[(2 * a + 1) * npnt:(2 * a + 2) * npnt])
-        thp = min(theta[i] + h[a], params[i].upper)
-        thm = max(theta[i] - h[a], params[i].lower)
-        J.append((rp - rm) / (thp - thm))
-    J = np.array(J).T                       # residuals x parameters
-    N, k = J.shape
-    rng = np.array([params[i].upper - params[i].lower for i in free])
-    Js = J * rng                            # per unit of the bounds' span
-    sv = np.linalg.svd(Js, compute_uv=False) if N else np.zeros(0)
-    rank = int(np.sum(sv > 1e-8 * (sv[0] if len(sv) else 1)))
-    rec = {"stage": stage.name, "residuals": N, "parameters": [params[i].name for i in free],
-           "rms_residual": float(np.sqrt(np.mean(r0 ** 2))) if N else None,
-           "singular_values": sv.tolist(), "rank": rank,
-           "condition": float(sv[0] / sv[-1]) if len(sv) and sv[-1] > 0 else float("inf")}
-    rec["jacobian"] = J.tolist()
-    if N >= k and rank == k:
-        # spread per unit of measurement noise: std(theta) = sigma * sqrt(diag((J'J)^-1))
-        unit_cov = np.linalg.inv(J.T @ J)
-        rec["std_per_unit_noise"] = np.sqrt(np.diag(unit_cov)).tolist()
-    if N > k and rank == k:
-        s2 = float(np.sum(r0 ** 2) / (N - k))
-        cov = s2 * np.linalg.inv(J.T @ J)
-        std = np.sqrt(np.diag(cov))
-        corr = cov / np.outer(std, std)
-        rec["correlation"] = corr.tolist()
-        for a, i in enumerate(free):
-            d = out["parameters"].setdefault(params[i].name, {})
-            d["std"] = float(std[a])
-            d["rel_std"] = float(std[a] / abs(theta[i])) if theta[i] else float("inf")
-            d["identifiable"] = bool(d["rel_std"] < 0.1 and max(
-                abs(corr[a, b]) for b in range(k) if b != a) < 0.99 if k > 1 else
-                d["rel_std"] < 0.1)
-    else:
-        why = (f"{N} residuals for {k} parameters" if N <= k else
-               f"the residuals depend on only {rank} combination(s) of the {k} parameters")
-        rec["note"] = f"no linearised spread: {why}"
-        for i in free:
-            d = out["parameters"].setdefault(params[i].name, {})
-            d["identifiable"] = False if rank < k else None
-    return rec
-
-
-def math_finite(x):
-    return x is not None and math.isfinite(x)

@@ -20,11 +20,16 @@ overlay ``{target: "value unit"}`` for that operating point (``hydrospice run --
 """
 from __future__ import annotations
 
-import math
+import csv
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
+from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator, RegularGridInterpolator
+
+from hydrospice.ports.units import convert
 
 AXES = ("n", "dp", "V_frac")
 AXIS_UNITS = {"n": "rpm", "dp": "bar", "V_frac": "1"}
@@ -42,7 +47,6 @@ class LookupTable:
 
     # ------------------------------------------------------------------ io
     def save(self, path):
-        from hydrospice.ports.units import convert
         path = Path(path)
         lines = ["# hydrospice first-level lookup table (docs/calibration.md)"]
         for n in self.names:
@@ -59,9 +63,6 @@ class LookupTable:
 
     @classmethod
     def load(cls, path):
-        import csv
-        import re
-        from hydrospice.ports.units import convert
         path = Path(path)
         targets, si = {}, {}
         rows = []
@@ -105,7 +106,6 @@ class LookupTable:
         qa = np.clip(q[act], lo, hi)
         grid = [np.unique(self.X[:, i]) for i in act]
         if int(np.prod([len(g) for g in grid])) == len(self.X):
-            from scipy.interpolate import RegularGridInterpolator
             shape = [len(g) for g in grid]
             out = {}
             pos = [np.searchsorted(g, self.X[:, i]) for g, i in zip(grid, act)]
@@ -122,7 +122,6 @@ class LookupTable:
             for j, n in enumerate(self.names):
                 out[n] = float(np.interp(qs[0], s[o, 0], self.Y[o, j]))
             return out
-        from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
         try:
             lin = LinearNDInterpolator(s, self.Y)
             v = lin(qs[None, :])[0]
@@ -134,7 +133,6 @@ class LookupTable:
 
     def overlay(self, n_rpm, dp_bar, V_frac=1.0) -> dict:
         """Netlist overlay {target: "value unit"} at the operating point."""
-        from hydrospice.ports.units import convert
         vals = self(n_rpm, dp_bar, V_frac)
         out = {}
         for n, u in zip(self.names, self.units):
@@ -145,13 +143,8 @@ class LookupTable:
         return out
 
     def write_overlay(self, path, n_rpm, dp_bar, V_frac=1.0):
-        import yaml
         ov = self.overlay(n_rpm, dp_bar, V_frac)
         head = (f"# first-level parameters interpolated at n = {n_rpm:g} rpm, dp = {dp_bar:g} "
                 f"bar, V = {100 * V_frac:g} % (hydrospice.calibration.lookup)\n")
         Path(path).write_text(head + yaml.safe_dump(ov, sort_keys=False))
         return path
-
-
-def _finite(x):
-    return x is not None and math.isfinite(x)

@@ -18,13 +18,21 @@ beside the GA's result, kept only when it is better.
 """
 from __future__ import annotations
 
-import io
 import importlib
+import io
 import pickle
 import types
 from dataclasses import dataclass, field
 
 import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.algorithms.soo.nonconvex.ga import GA
+from pymoo.core.evaluator import Evaluator as PymooEvaluator
+from pymoo.core.problem import Problem
+from pymoo.problems.static import StaticProblem
+from pymoo.termination import get_termination
+from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+from scipy.optimize import least_squares, minimize
 
 from .evaluate import PENALTY, relative_errors
 
@@ -103,15 +111,11 @@ class Job:
 
 
 def make_algorithm(job: Job, population: int, generations: int):
-    from pymoo.core.problem import Problem
-    from pymoo.termination import get_termination
     n = len(job.free)
     box = Problem(n_var=n, n_obj=job.n_obj, xl=np.zeros(n), xu=np.ones(n))
     if job.pareto:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
         alg = NSGA2(pop_size=population)
     else:
-        from pymoo.algorithms.soo.nonconvex.ga import GA
         alg = GA(pop_size=population, eliminate_duplicates=True)
     alg.setup(box, termination=get_termination("n_gen", generations), seed=job.seed)
     return alg
@@ -145,8 +149,6 @@ def _fold(job, X, res, pts):
 def run_jobs(jobs, evaluator, pts, *, checkpoint=None, progress=None, label=""):
     """Advance every unfinished job to its termination, in lockstep. ``checkpoint(jobs)``
     is called after every generation; ``progress`` is a tqdm bar (one step a generation)."""
-    from pymoo.core.evaluator import Evaluator as PymooEvaluator
-    from pymoo.problems.static import StaticProblem
     while True:
         active = [j for j in jobs if not j.done]
         if not active:
@@ -200,7 +202,6 @@ def best_of(job: Job):
 def front_of(job: Job):
     if not job.pareto:
         return None
-    from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
     X, F = job.alg.pop.get("X"), job.alg.pop.get("F")
     idx = NonDominatedSorting().do(F, only_non_dominated_front=True)
     return [{"theta": job.theta(X[i]).tolist(), "F": F[i].tolist()} for i in idx]
@@ -233,7 +234,6 @@ def _least_squares(job, evaluator, pts, x0, maxfev):
     """Trust-region least squares (scipy ``least_squares``, 'trf', bounds [0, 1]) on the
     relative errors; the Jacobian by forward differences, every column of it in one batch.
     ``maxfev`` counts residual vectors (a Jacobian costs n of them)."""
-    from scipy.optimize import least_squares
     n = len(x0)
     h = 5e-3
     count = {"n": 0}
@@ -266,7 +266,6 @@ def refine_job(job: Job, evaluator, pts, method: str, maxfev: int):
     """scipy.optimize from the job's GA best (``minimize``: nelder-mead, l-bfgs-b; or
     ``least_squares`` on the relative errors); returns a dict (x, F, theta, nfev,
     improved). F is always the job's objective (Eq. 36-39)."""
-    from scipy.optimize import minimize
     x0 = np.asarray(job.result["x"], float)
     f0 = job.result["F"]
     cache = {}
@@ -308,7 +307,3 @@ def _simplex(x0, step=0.05):
         v[i] = v[i] + step if v[i] + step <= 1.0 else v[i] - step
         S.append(v)
     return np.array(S)
-
-
-def penalty():
-    return PENALTY

@@ -19,10 +19,15 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from hydrospice.analysis.rigspec import load_map_spec
 from hydrospice.ports.errors import HydrospiceError
+from hydrospice.ports.units import convert, parse_quantity
 from hydrospice.solver.circuit import Mark
 from hydrospice.solver.netlist import BUILTIN_PREFIX, builtin_dir
 from hydrospice.solver.yamlmarks import kmark, mark_of, marked, read_yaml
+
+from .measurements import load_measurements
+from .ranges import SEED_RANGES, seed_range
 
 __all__ = ["ProblemError", "CalibrationProblem", "load_problem", "ParamSpec", "RigSpec"]
 
@@ -74,7 +79,6 @@ class _Ctx:
                 raise self.err(path, f"missing key {k!r}", getattr(d, "mark", None))
 
     def quantity(self, d, k, path, unit, default=None):
-        from hydrospice.ports.units import parse_quantity
         if k not in d:
             return default
         try:
@@ -126,7 +130,6 @@ class ParamSpec:
     acts_on: str = "auto"         # eta_v | eta_hm | both | auto (from the model structure)
 
     def to_display(self, v: float) -> float:
-        from hydrospice.ports.units import convert
         return convert(v, self.target_unit, self.unit) if self.unit != "1" else v
 
     def fmt(self, v: float) -> str:
@@ -225,7 +228,6 @@ class CalibrationProblem:
     # ------------------------------------------------------------------ points
     def load_points(self, rig_mode: str = "motor"):
         """(MeasurementSet, calibration points, validation points, notes)."""
-        from .measurements import load_measurements
         ms = load_measurements(self.measurements, **self.measurement_options)
         notes = []
         usable = []
@@ -297,27 +299,67 @@ def load_problem(path, overrides: dict | None = None) -> CalibrationProblem:
 def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> CalibrationProblem:
     cx = _Ctx(file)
     base = Path(base_dir)
-    if overrides:
-        for k, v in overrides.items():
-            if isinstance(v, dict) and isinstance(doc.get(k), dict):
-                merged = marked(doc[k], mark_of(doc[k], None), getattr(doc[k], "kmarks", None),
-                                getattr(doc[k], "vmarks", None))
-                merged.update(v)
-                doc[k] = merged
-            else:
-                doc[k] = v
+    _merge_overrides(doc, overrides)
     cx.keys(doc, "", TOP, required=("rig", "measurements", "parameters"))
     name = str(doc.get("name") or Path(file).stem)
-    # ---------------------------------------------------------------- rig
     rd = doc["rig"]
     if isinstance(rd, str):
         rd = marked({"map": rd}, cx.where(doc, "rig"))
+    rig, mspec = _rig_spec(cx, rd, base)
+    mpath, mopts = _measurements(cx, doc, base, (mspec.map or {}).get("mode", "motor"))
+    params = _parameters(cx, doc)
+    # ---------------------------------------------------------------- fixed
+    fixed = {}
+    fd = doc.get("fixed") or {}
+    if not isinstance(fd, dict):
+        raise cx.err("fixed", "expected a mapping model.parameter: value", cx.mark(doc, "fixed"))
+    for k, v in fd.items():
+        fixed[str(k)] = (v, cx.mark(fd, k))
+    rig.fixed = {k: v for k, (v, _) in fixed.items()}
+    level, effs, mode = _objective(cx, doc)
+    prob = CalibrationProblem(
+        name=name, file=file, base_dir=str(base), rig=rig, measurements=str(mpath),
+        measurement_options=mopts, parameters=params, level=level,
+        efficiencies=tuple(effs), mode=mode, raw=dict(doc), **_optimizer(cx, doc, mode))
+    # ---------------------------------------------------------------- points
+    pts = doc.get("points", marked())
+    cx.keys(pts, "points", ("calibration", "validation"))
+    prob.calibration = _selector(cx, pts, "calibration", "auto")
+    prob.validation = _selector(cx, pts, "validation", "auto")
+    # ---------------------------------------------------------------- output
+    od = doc.get("output", marked())
+    cx.keys(od, "output", OUTPUT)
+    if "dir" in od:
+        prob.out = str(_resolve_path(base, str(od["dir"])))
+    prob.confirm = bool(od.get("confirm", True))
+    prob.plots = bool(od.get("plots", True))
+    prob._marks = {"fixed": {k: m for k, (_, m) in fixed.items()},
+                   "rig.temperature": cx.mark(rd, "temperature") if "temperature" in rd
+                   else None,
+                   "rig.periodic": cx.mark(rd, "periodic") if "periodic" in rd else None}
+    return prob
+
+
+def _merge_overrides(doc, overrides):
+    """Top-level sections of ``overrides`` merged over the document's (in place)."""
+    for k, v in (overrides or {}).items():
+        if isinstance(v, dict) and isinstance(doc.get(k), dict):
+            merged = marked(doc[k], mark_of(doc[k], None), getattr(doc[k], "kmarks", None),
+                            getattr(doc[k], "vmarks", None))
+            merged.update(v)
+            doc[k] = merged
+        else:
+            doc[k] = v
+
+
+def _rig_spec(cx, rd, base: Path):
+    """rig: the map spec (or rig netlist), its ``set:`` overrides, periodic settings and
+    temperature; returns ``(RigSpec, MapSpec)``."""
     cx.keys(rd, "rig", RIG)
     if ("map" in rd) == ("netlist" in rd):
         raise cx.err("rig", "give map: (a map spec file, analysis/maps.py) or netlist: (a rig "
                             "netlist with a map: block or a *_map.yaml beside it)",
                      getattr(rd, "mark", None))
-    from hydrospice.analysis.maps import load_map_spec
     key = "map" if "map" in rd else "netlist"
     ref = _resolve_path(base, str(rd[key]))
     if not ref.exists():
@@ -330,7 +372,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     try:
         mspec = load_map_spec(ref, overrides=ov)
     except HydrospiceError as exc:
-        raise ProblemError(f"rig.{key}: {exc}", file=file,
+        raise ProblemError(f"rig.{key}: {exc}", file=cx.file,
                            line=cx.mark(rd, key)[0] if cx.mark(rd, key) else None) from None
     rig = RigSpec(map_payload=mspec.payload())
     per = rd.get("periodic", marked())
@@ -351,7 +393,11 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         rig.ode_alone = oa
     if "temperature" in rd:
         rig.temperature = _temperature(cx, rd["temperature"], cx.mark(rd, "temperature"))
-    # ---------------------------------------------------------------- measurements
+    return rig, mspec
+
+
+def _measurements(cx, doc, base: Path, mode: str):
+    """measurements: the file (checked to exist) and the reader's options."""
     md = doc["measurements"]
     mopts = {}
     if isinstance(md, dict):
@@ -370,9 +416,12 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     if not mpath.exists():
         raise cx.err("measurements", f"measurement file not found: {mpath}",
                      cx.mark(doc, "measurements"))
-    mode = (mspec.map or {}).get("mode", "motor")
     mopts.setdefault("mode", mode)
-    # ---------------------------------------------------------------- parameters
+    return mpath, mopts
+
+
+def _parameters(cx, doc) -> list:
+    """parameters: the free parameters (bounds converted once the model is known)."""
     pd = doc["parameters"]
     if not isinstance(pd, dict) or not pd:
         raise cx.err("parameters", "expected a mapping name: {targets, bounds}",
@@ -392,15 +441,11 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         ps = _bounds(cx, pname, spec, path, tg, pm)
         ps.acts_on = cx.choice(spec, "acts_on", path, ("auto", "eta_v", "eta_hm", "both"), "auto")
         params.append(ps)
-    # ---------------------------------------------------------------- fixed
-    fixed = {}
-    fd = doc.get("fixed") or {}
-    if not isinstance(fd, dict):
-        raise cx.err("fixed", "expected a mapping model.parameter: value", cx.mark(doc, "fixed"))
-    for k, v in fd.items():
-        fixed[str(k)] = (v, cx.mark(fd, k))
-    rig.fixed = {k: v for k, (v, _) in fixed.items()}
-    # ---------------------------------------------------------------- objective
+    return params
+
+
+def _objective(cx, doc):
+    """objective: ``(level, efficiencies, mode)``."""
     ob = doc.get("objective", marked())
     cx.keys(ob, "objective", OBJECTIVE)
     level = cx.choice(ob, "level", "objective", LEVELS, "second")
@@ -416,7 +461,11 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     if mode in ("sum", "pareto", "decomposed") and len(effs) < 2:
         raise cx.err("objective.mode", f"mode {mode} needs both efficiencies",
                      cx.mark(ob, "mode"))
-    # ---------------------------------------------------------------- optimiser
+    return level, effs, mode
+
+
+def _optimizer(cx, doc, mode: str) -> dict:
+    """optimizer: the CalibrationProblem fields it sets."""
     opt = doc.get("optimizer", marked())
     cx.keys(opt, "optimizer", OPTIMIZER)
     alg = cx.choice(opt, "algorithm", "optimizer", ALGORITHMS, "nsga2" if mode == "pareto"
@@ -434,10 +483,8 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
     if joint not in ("auto", "true", "false"):
         raise cx.err("optimizer.joint", f"expected auto, true or false, got {joint!r}",
                      cx.mark(opt, "joint"))
-    prob = CalibrationProblem(
-        name=name, file=file, base_dir=str(base), rig=rig, measurements=str(mpath),
-        measurement_options=mopts, parameters=params, level=level,
-        efficiencies=tuple(effs), mode=mode, algorithm=alg,
+    return dict(
+        algorithm=alg,
         population=cx.integer(opt, "population", "optimizer", 16, 2),
         generations=cx.integer(opt, "generations", "optimizer", 10, 1),
         seed=cx.integer(opt, "seed", "optimizer", 1, 0), workers=workers,
@@ -445,24 +492,7 @@ def problem_from_dict(doc, file="<dict>", base_dir=".", overrides=None) -> Calib
         refine_maxfev=cx.integer(opt, "refine_maxfev", "optimizer", 60, 1),
         joint=joint,
         identifiability=bool(opt.get("identifiability", True)),
-        fast_path=bool(opt.get("fast_path", True)), raw=dict(doc))
-    # ---------------------------------------------------------------- points
-    pts = doc.get("points", marked())
-    cx.keys(pts, "points", ("calibration", "validation"))
-    prob.calibration = _selector(cx, pts, "calibration", "auto")
-    prob.validation = _selector(cx, pts, "validation", "auto")
-    # ---------------------------------------------------------------- output
-    od = doc.get("output", marked())
-    cx.keys(od, "output", OUTPUT)
-    if "dir" in od:
-        prob.out = str(_resolve_path(base, str(od["dir"])))
-    prob.confirm = bool(od.get("confirm", True))
-    prob.plots = bool(od.get("plots", True))
-    prob._marks = {"fixed": {k: m for k, (_, m) in fixed.items()},
-                   "rig.temperature": cx.mark(rd, "temperature") if "temperature" in rd
-                   else None,
-                   "rig.periodic": cx.mark(rd, "periodic") if "periodic" in rd else None}
-    return prob
+        fast_path=bool(opt.get("fast_path", True)))
 
 
 def _temperature(cx, td, mark) -> dict:
@@ -503,14 +533,12 @@ def _temperature(cx, td, mark) -> dict:
 
 def _bounds(cx, pname, spec, path, targets, pm) -> ParamSpec:
     """Bounds are converted to the targets' unit when the model is known (``Rig.check``)."""
-    from .ranges import seed_range
     b = spec.get("bounds", "seed")
     unit = spec.get("unit")
     bm = cx.mark(spec, "bounds")
     if b == "seed":
         r = seed_range(pname)
         if r is None:
-            from .ranges import SEED_RANGES
             raise cx.err(f"{path}.bounds", f"no seed range for {pname!r} (seed ranges exist for "
                                            f"{', '.join(SEED_RANGES)}): give bounds: [lo, hi]",
                          bm)
@@ -560,7 +588,6 @@ def _selector(cx, pts, role, default) -> Selector:
     if isinstance(v, dict):
         cx.keys(v, f"points.{role}", ("n", "dp", "V_frac"))
         units = {"n": "rad/s", "dp": "Pa", "V_frac": "1"}
-        from hydrospice.ports.units import parse_quantity
         filt = {}
         for k, vals in v.items():
             vals = vals if isinstance(vals, list) else [vals]

@@ -16,7 +16,7 @@ calibration needs on top:
   not of the evaluation order, the worker, or a previous candidate - so runs are
   reproducible and resumable whatever the parallel schedule;
 * the last period's trajectory (t, X, Z) is returned, so outputs can be re-evaluated on it
-  (``fastpath.OutputEvaluator``) for parameters that change no state.
+  (``analysis.fastpath.OutputEvaluator``) for parameters that change no state.
 
 Efficiencies: ``hydrospice.library.bentaxis.efficiency`` (eta_v from Q_high, the speed and
 V_g; eta_hm from the torque, dp at the unit's ports and V_g).
@@ -28,17 +28,23 @@ import json
 import math
 import os
 import pickle
+import signal
 import tempfile
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
+from hydrospice.analysis.fastpath import AlgebraicSolver, OutputEvaluator
 from hydrospice.analysis.rig import Rig
 from hydrospice.analysis.rigspec import MapSpec
 from hydrospice.analysis.rigspec import Point as MapPoint
 from hydrospice.ports.errors import HydrospiceError, SolverError
+from hydrospice.solver.interval import Dae, IntervalIntegrator
+
+from .problem import RigSpec
 
 __all__ = ["CalRig", "Traj", "simulate_task", "worker_rig"]
 
@@ -85,52 +91,57 @@ class Operating:
 
 
 class _Sim:
-    """Periodic evaluations of a DAE given as CasADi expressions (``self.model``: xs, zs, p,
-    t, ode, alg, quad, quad_names, z) - shared by the full rig and the worker's copy.
+    """Periodic evaluations of a DAE (``self.dae``: the assembled model's or, in a worker,
+    the deserialized one) - shared by the full rig and the worker's copy.
 
     ``self.ode_alone``: the ODE and the quadratures in use see no algebraic unknown (the
-    hydro-mechanical unit: the fluid states never see the mechanical equilibrium). An
-    evaluation then integrates the ODE alone (CVODES, the used quadratures only) and leaves
-    z(t) unsolved (``Traj.z_ok`` False); :meth:`solve_z` solves it on the stored grid by
-    Newton when an output needs it. References and confirmations (``full=True``) always
-    integrate the whole DAE (IDAS)."""
+    hydro-mechanical unit: the fluid never sees the mechanical equilibrium). An evaluation
+    then integrates the states alone (the interval integrator's ``ode_alone`` reduction:
+    CVODES, the used quadratures only) and leaves z(t) unsolved (``Traj.z_ok`` False);
+    :meth:`solve_z` solves it on the stored grid when an output needs it (the fast path's
+    ``AlgebraicSolver``). References and confirmations (``full=True``) integrate the whole
+    DAE (IDAS)."""
 
     ode_alone = False
+    _dae = _integ = _ode_integ = _alg = None
 
-    def integrator(self, full=True):
-        from hydrospice.solver.events import IntervalIntegrator
+    @property
+    def dae(self) -> Dae:
+        if self._dae is None:
+            self._dae = Dae.of(self.model)
+        return self._dae
+
+    def integrator(self, full=True) -> IntervalIntegrator:
+        """A period's integrator: the whole DAE, or the states alone (``ode_alone``)."""
         s = {"rtol": self.spec.rtol, "atol": self.spec.atol, "jit": self.spec.jit}
         if full or not self.ode_alone:
             if self._integ is None:
-                self._integ = IntervalIntegrator(self.model, s, self.tau[1:])
+                self._integ = IntervalIntegrator(self.dae, s, self.tau[1:])
             return self._integ
-        if getattr(self, "_ode_integ", None) is None:
-            import casadi as ca
-            from types import SimpleNamespace
-            m = self.model
-            rows = [m.quad_names.index(q) for q in self.quads]
-            quad = ca.vertcat(*[m.quad[i] for i in rows]) if rows else ca.SX(0, 1)
-            om = SimpleNamespace(xs=m.xs, zs=ca.SX(0, 1), p=m.p, t=m.t, ode=m.ode,
-                                 alg=ca.SX(0, 1), quad=quad, is_ode=True,
-                                 quad_names=list(self.quads), flat=m.flat)
-            self._ode_integ = IntervalIntegrator(om, s, self.tau[1:])
+        if self._ode_integ is None:
+            self._ode_integ = IntervalIntegrator(self.dae, s, self.tau[1:],
+                                                 ode_alone=list(self.quads))
         return self._ode_integ
 
-    def alg_solver(self):
+    def alg_solver(self) -> AlgebraicSolver:
         if self._alg is None:
-            from .fastpath import AlgebraicSolver
-            self._alg = AlgebraicSolver(self.model, jit=bool(self.spec.jit))
+            self._alg = AlgebraicSolver(self.dae, jit=bool(self.spec.jit))
         return self._alg
 
-    def polish_z(self) -> bool:
-        return bool(self._polish)
+    def _z_guess(self, p, zs0=None):
+        """Algebraic start values: ``zs0``, else the model's guesses (the main process)."""
+        if not self.dae.nz:
+            return np.zeros(0)
+        return np.asarray(zs0, float) if zs0 is not None else np.array(self.model.z0(p)).ravel()
 
     def _period(self, t_a, T, xs, zs, p, full=True):
         integ = self.integrator(full)
         Xr, Zr, Qr = integ.run(t_a, t_a + T, xs, zs, p)
         X = np.hstack([xs[:, None], Xr])
-        Z = np.hstack([Zr[:, :1], Zr]) if Zr.size else np.zeros((0, self.n + 1))
-        names = integ.model.quad_names
+        # at the start: the algebraic values the integration started from (consistent with
+        # xs), not the first output's
+        Z = np.hstack([integ.z_start[:, None], Zr]) if Zr.size else np.zeros((0, self.n + 1))
+        names = integ.dae.quad_names
         qend = {q: float(Qr[names.index(q), -1]) for q in self.quads} if Qr.size else {}
         return t_a + self.tau * T, X, Z, qend
 
@@ -139,7 +150,7 @@ class _Sim:
         vals = [v for v in self.values if z_ok or not self.values_z.get(v, True)]
         if not vals:
             return q, {}
-        V = self.out.means(t, X, Z if z_ok else np.zeros((len(self.model.z), len(t))),
+        V = self.out.means(t, X, Z if z_ok else np.zeros((self.dae.nz, len(t))),
                            p[:, None])[:, 0]
         return q, {n: float(V[self.values.index(n)]) for n in vals}
 
@@ -170,15 +181,9 @@ class _Sim:
             tr = self._simulate(p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone)
             if alone and converge and tr.error is None:
                 # a reference state: z(t) along the kept period too (Newton's start later)
-                m = self.model
-                z0 = np.asarray(zs0, float) if zs0 is not None else np.array(m.z0(tr.p)).ravel()
-                Z = self.alg_solver().solve_path(tr.t, tr.X, z0, tr.p)
-                if not np.all(np.isfinite(Z)):
+                if not self._mechanics_after(tr, zs0, "ode alone + newton"):
                     raise SolverError("the algebraic unknowns did not converge along the "
                                       "period (ODE alone)")
-                tr.Z, tr.z_ok = Z, True
-                tr.zs_end = Z[:, -1].copy()
-                tr.solver = "ode alone + newton"
         except SolverError as exc:
             if alone or not self.ode_alone:
                 return Traj.failed(str(exc), _time.perf_counter() - tic)
@@ -187,26 +192,30 @@ class _Sim:
                                     True)
             except SolverError as exc2:
                 return Traj.failed(f"{exc}; ODE alone: {exc2}", _time.perf_counter() - tic)
-            if tr.error is None:
-                m = self.model
-                z0 = np.asarray(zs0, float) if zs0 is not None else np.array(m.z0(tr.p)).ravel()
-                Z = self.alg_solver().solve_path(tr.t, tr.X, z0, tr.p)
-                if not np.all(np.isfinite(Z)):
-                    return Traj.failed(f"{exc}; ODE alone: the algebraic unknowns did not "
-                                       "converge along the period", _time.perf_counter() - tic)
-                tr.Z, tr.z_ok = Z, True
-                tr.zs_end = Z[:, -1].copy()
-                tr.solver = f"ode alone + newton (IDAS: {str(exc).splitlines()[-1][-120:]})"
+            how = f"ode alone + newton (IDAS: {str(exc).splitlines()[-1][-120:]})"
+            if tr.error is None and not self._mechanics_after(tr, zs0, how):
+                return Traj.failed(f"{exc}; ODE alone: the algebraic unknowns did not "
+                                   "converge along the period", _time.perf_counter() - tic)
         tr.wall = _time.perf_counter() - tic
         return tr
 
+    def _mechanics_after(self, tr: Traj, zs0, how) -> bool:
+        """z(t) of an ODE-alone trajectory along its period (Newton continuation from the
+        start's z: the mechanics after the fluid); False when it does not converge."""
+        Z = self.alg_solver().solve_path(tr.t, tr.X, self._z_guess(tr.p, zs0), tr.p)
+        if not np.all(np.isfinite(Z)):
+            return False
+        tr.Z, tr.z_ok = Z, True
+        tr.zs_end = Z[:, -1].copy()
+        tr.solver = how
+        return True
+
     def _simulate(self, p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone):
         tic = _time.perf_counter()
-        m = self.model
+        nz = self.dae.nz
         p = np.asarray(p, float)
         xs = np.asarray(xs0, float)
-        zs = np.asarray(zs0, float) if (zs0 is not None and len(m.z)) else \
-            (np.array(m.z0(p)).ravel() if len(m.z) else np.zeros(0))
+        zs = self._z_guess(p, zs0)
         settle = self.spec.settle_periods if settle is None else int(settle)
         tol = self.spec.tol if tol is None else float(tol)
         max_periods = self.spec.max_periods if max_periods is None else int(max_periods)
@@ -237,11 +246,11 @@ class _Sim:
             return Traj.failed("non-finite states", _time.perf_counter() - tic)
         qavg = {name: qend[name] / T for name in self.quads}
         if alone:
-            return Traj(t, X, np.zeros((len(m.z), 0)), qavg, k, change,
+            return Traj(t, X, np.zeros((nz, 0)), qavg, k, change,
                         bool(change < tol) if math.isfinite(change) else None, xs.copy(),
                         np.asarray(zs).copy(), t_a, _time.perf_counter() - tic, None, p.copy(),
                         z_ok=False, solver="ode alone")
-        if len(m.z) and self.polish_z():
+        if nz and self._polish:
             # the algebraic unknowns at the kept grid, polished by Newton (states fixed): the
             # same solve the fast path makes for new algebraic parameters
             Zp = self.alg_solver().solve(t, X, Z, p[:, None])
@@ -250,7 +259,7 @@ class _Sim:
         ok = bool(change < tol) if math.isfinite(change) or k > 1 else None   # None: unchecked
         return Traj(t, X, Z, qavg, k, change, ok, xs.copy(),
                     np.asarray(zs).copy(), t_a, _time.perf_counter() - tic, None, p.copy(),
-                    solver="idas" if len(m.z) else "cvodes")
+                    solver="idas" if nz else "cvodes")
 
 
 
@@ -556,24 +565,13 @@ class RigRef:
 
 
 class WorkerRig(_Sim):
-    """A worker's copy of the rig: the main process's serialized functions, no netlist."""
+    """A worker's copy of the rig: the main process's serialized functions, no netlist
+    (``model`` is the deserialized DAE itself, a ``solver.interval.Dae``)."""
 
     def __init__(self, d: dict):
-        import casadi as ca
-        from types import SimpleNamespace
-        from .fastpath import OutputEvaluator
-        from .problem import RigSpec
-        st = dict(d["settings"])
-        self.spec = RigSpec(map_payload={}, **st)
-        F = ca.Function.deserialize(d["dae"])
-        xs, zs = ca.SX.sym("xs", d["nx"]), ca.SX.sym("zs", d["nz"])
-        p, t = ca.SX.sym("p", d["np"]), ca.SX.sym("t")
-        ode, alg, quad = F(t, xs, zs, p)
-        circuit = SimpleNamespace(name=d["name"])
-        self.model = SimpleNamespace(xs=xs, zs=zs, p=p, t=t, ode=ode, alg=alg, quad=quad,
-                                     is_ode=d["nz"] == 0, z=list(range(d["nz"])),
-                                     x=list(range(d["nx"])), quad_names=d["quad_names"],
-                                     flat=SimpleNamespace(circuit=circuit))
+        self.spec = RigSpec(map_payload={}, **dict(d["settings"]))
+        self._dae = self.model = Dae.from_function(ca.Function.deserialize(d["dae"]), d["nx"],
+                                                   d["nz"], d["np"], d["quad_names"], d["name"])
         self.n = int(self.spec.n_per_period)
         self.tau = np.linspace(0.0, 1.0, self.n + 1)
         self.quads, self.values = d["quads"], d["values"]
@@ -582,12 +580,8 @@ class WorkerRig(_Sim):
         self._polish = d["polish"]
         self.ode_alone = bool(d.get("ode_alone", False))
         self.values_z = dict(d.get("values_z", {}))
-        self._integ = None
-        self._ode_integ = None
-        self._alg = None
 
 
-# ====================================================================== workers
 # ====================================================================== workers
 _RIGS: dict = {}
 
@@ -622,7 +616,6 @@ def register_rig(rig: CalRig):
 def init_worker(ref, payload=None):
     """Process-pool / Dask worker initializer: take the rig (the payload when given); Ctrl-C
     is the parent's."""
-    import signal
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     except (ValueError, OSError):

@@ -14,7 +14,9 @@ import numpy as np
 
 from .assemble import Model, build_model
 from .circuit import SIMULATION_DEFAULTS, Circuit
-from .integrate import Integrator
+from .events import run_with_events
+from .init import initialise
+from .integrate import Integrator, check_values
 from .results import Result
 from .structure import analyse
 from .system import flatten
@@ -49,32 +51,25 @@ def simulate(model_or_circuit, params: dict | None = None, grid=None, **settings
     if model.events:
         return _simulate_events(model, grid, s, p)
     integ = Integrator(model, grid, s)
-    init = None
-    if True:     # initialisation always runs: it checks the fixed start values
-        from .init import initialise
-        init = initialise(model, p, s.get("init", "fixed"), float(grid[0]))
-        X, Z, Q, V, wall, stats = integ.run(p, x0=init.xs0 * model.x_nom,
-                                            z0=init.zs0 * model.z_nom if len(model.z) else None)
-    else:
-        X, Z, Q, V, wall, stats = integ.run(p)
+    # initialisation always runs: it checks the fixed start values
+    init = initialise(model, p, s.get("init", "fixed"), float(grid[0]))
+    X, Z, Q, V, wall, stats = integ.run(p, x0=init.xs0 * model.x_nom,
+                                        z0=init.zs0 * model.z_nom if len(model.z) else None)
     names = model.value_names + model.quad_names
     units = model.value_units + model.quad_units
     data = np.vstack([V, Q]) if Q.size else V
     stats = dict(stats)
     stats["solver"] = integ.solver
     stats["compile_s"] = integ.build_s
-    if init is not None:
-        stats["init"] = init.report()
+    stats["init"] = init.report()
     return Result(grid, names, units, data, wall, stats, model.flat.circuit.name)
 
 
 def _simulate_events(model, grid, s, p) -> Result:
-    from .events import run_with_events
-    from .init import initialise
     init = initialise(model, p, s.get("init", "fixed"), float(grid[0]))
     X, Z, Q, Pk, log, wall = run_with_events(model, grid, s, p, init.xs0, init.zs0)
     V = np.array(model.values_fn.map(len(grid))(grid, X, Z, Pk))
-    Integrator.check_values(type("I", (), {"model": model, "grid": grid})(), V)
+    check_values(model, grid, V)
     names = model.value_names + model.quad_names
     units = model.value_units + model.quad_units
     data = np.vstack([V, Q]) if Q.size else V

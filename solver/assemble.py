@@ -17,13 +17,16 @@ a calibration changes values and never rebuilds.
 """
 from __future__ import annotations
 
+import difflib
 import time as _time
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from hydrospice.ports.errors import StructureError
+from hydrospice.ports.errors import ParameterError, StructureError
+
+from .structure import apply_aliases
 
 #: linear algebraic loops up to this size are solved symbolically (larger ones go to IDAS)
 MAX_LINEAR_BLOCK = 12
@@ -67,9 +70,7 @@ class Model:
         try:
             return self.param_names.index(name)
         except ValueError:
-            import difflib
             close = difflib.get_close_matches(name, self.param_names, n=3)
-            from hydrospice.ports.errors import ParameterError
             raise ParameterError(f"no parameter {name!r}" + (f"; did you mean {', '.join(close)}?"
                                                              if close else "")) from None
 
@@ -102,9 +103,62 @@ def build_model(flat, structure) -> Model:
     x_nom = np.array([abs(table.vars[v].nominal) or 1.0 for v in states])
     # the scaled state symbols replace the state symbols
     xs = ca.SX.sym("xs", len(states))
+    solved_syms, solved_exprs, z_vars, zs, alg, explicit = _solve_blocks(table, st, xs, x_nom)
+    z_nom = np.array([abs(table.vars[v].nominal) or 1.0 for v in z_vars])
+    ode = []
+    for k, v in enumerate(states):
+        d = table.vars[v].der
+        ode.append(solved_exprs[table.vars[d].name] / x_nom[k])
+    ode = ca.vertcat(*ode) if ode else ca.SX(0, 1)
+
+    sol_names = list(solved_syms)
+    sol_from = ca.vertcat(*[table.vars[solved_syms[n]].sym for n in sol_names])
+    sol_to = ca.vertcat(*[solved_exprs[n] for n in sol_names])
+
+    def resolve(e):
+        """Any expression in model symbols -> expression of (t, xs, zs, p)."""
+        e = ca.vec(ca.SX(e))
+        if e.numel() == 0:
+            return ca.SX(0, 1)
+        e = ca.vertcat(*apply_aliases(table, st.alias, [e[i] for i in range(e.numel())]))
+        return ca.substitute(e, sol_from, sol_to)
+
+    names, units, exprs = _value_exprs(flat, table)
+    allv = resolve(ca.vertcat(*exprs))
+    quad_names, quad_units, quads = _quadrature_exprs(flat)
+    quad = resolve(ca.vertcat(*quads)) if quads else ca.SX(0, 1)
+    t = table.t
+    leftover = [s.name() for s in ca.symvar(ca.vertcat(ode, alg, quad, allv))
+                if s.name() in table.index]
+    if leftover:
+        raise StructureError("internal: unresolved variables after assembly: "
+                             + ", ".join(leftover[:10]))
+    # common subexpressions (a flow written into two port equations, a density used by
+    # several elements) are evaluated once
+    ode, alg, quad, allv = (ca.cse(e) if e.numel() else e for e in (ode, alg, quad, allv))
+    x0 = [ca.SX(table.vars[v].start) / x_nom[k] for k, v in enumerate(states)]
+    z0 = [ca.SX(table.vars[v].start) / z_nom[k] for k, v in enumerate(z_vars)]
+    x0f = ca.Function("x0", [P], [ca.vertcat(*x0) if x0 else ca.SX(0, 1)])
+    z0f = ca.Function("z0", [P], [ca.vertcat(*z0) if z0 else ca.SX(0, 1)])
+    values_fn = ca.Function("values", [t, xs, zs, P], [allv])
+    m = Model(flat, st, states, z_vars, x_nom, z_nom, ode, alg, quad, xs, zs, P, t, x0f, z0f,
+              values_fn, names, units, quad_names, quad_units,
+              [p.name for p in table.params], pvals, explicit_count=explicit)
+    if flat.builder.events:
+        _add_events(m, flat.builder.events, table, resolve)
+    m.build_times["assemble_s"] = _time.perf_counter() - t0
+    return m
+
+
+def _solve_blocks(table, st, xs, x_nom):
+    """Walk the BLT blocks: explicit and small linear blocks are solved symbolically, the
+    others' unknowns become scaled algebraic variables with their residuals in ``alg``.
+    Returns ``(solved_syms, solved_exprs, z_vars, zs, alg, explicit)``: variable name ->
+    index and -> expression of (t, xs, zs, p), the algebraic variables, their symbols, the
+    residuals and the count of variables solved explicitly."""
     solved_syms: dict[str, int] = {}
     solved_exprs: dict[str, ca.SX] = {}
-    for k, v in enumerate(states):
+    for k, v in enumerate(st.states):
         nm = table.vars[v].name
         solved_syms[nm] = v
         solved_exprs[nm] = xs[k] * x_nom[k]
@@ -150,28 +204,13 @@ def build_model(flat, structure) -> Model:
             r = _sub(st.eqs[e], solved_syms, solved_exprs)
             alg.append(r / max(1.0, _residual_scale(table, st, e)))
     zs = ca.vertcat(*z_syms) if z_syms else ca.SX(0, 1)
-    z_nom = np.array([abs(table.vars[v].nominal) or 1.0 for v in z_vars])
-    ode = []
-    for k, v in enumerate(states):
-        d = table.vars[v].der
-        ode.append(solved_exprs[table.vars[d].name] / x_nom[k])
-    ode = ca.vertcat(*ode) if ode else ca.SX(0, 1)
     alg = ca.vertcat(*alg) if alg else ca.SX(0, 1)
+    return solved_syms, solved_exprs, z_vars, zs, alg, explicit
 
-    from .structure import apply_aliases
-    sol_names = list(solved_syms)
-    sol_from = ca.vertcat(*[table.vars[solved_syms[n]].sym for n in sol_names])
-    sol_to = ca.vertcat(*[solved_exprs[n] for n in sol_names])
 
-    def resolve(e):
-        """Any expression in model symbols -> expression of (t, xs, zs, p)."""
-        e = ca.vec(ca.SX(e))
-        if e.numel() == 0:
-            return ca.SX(0, 1)
-        e = ca.vertcat(*apply_aliases(table, st.alias, [e[i] for i in range(e.numel())]))
-        return ca.substitute(e, sol_from, sol_to)
-
-    # all variables (aliases included) and declared outputs
+def _value_exprs(flat, table):
+    """Names, units and model-symbol expressions of every variable (aliases included, no
+    derivative symbols) and of every element of the declared outputs."""
     names, units, exprs = [], [], []
     for k, sv in enumerate(table.vars):
         if sv.kind == "der":
@@ -189,7 +228,11 @@ def build_model(flat, structure) -> Model:
                 names.append(enames[i][j])
                 units.append(o.unit)
                 exprs.append(o.expr[i, j])
-    allv = resolve(ca.vertcat(*exprs))
+    return names, units, exprs
+
+
+def _quadrature_exprs(flat):
+    """Names, units and expressions of the quadratures (``m.integral``), one per element."""
     quad_names, quad_units, quads = [], [], []
     for o in flat.integrals:
         n = o.expr.numel()
@@ -197,46 +240,26 @@ def build_model(flat, structure) -> Model:
             quad_names.append(o.name + (f"[{i}]" if n > 1 else ""))
             quad_units.append(o.unit)
             quads.append(ca.vec(o.expr)[i])
-    quad = resolve(ca.vertcat(*quads)) if quads else ca.SX(0, 1)
-    t = table.t
-    leftover = [s.name() for s in ca.symvar(ca.vertcat(ode, alg, quad, allv))
-                if s.name() in table.index]
-    if leftover:
-        raise StructureError("internal: unresolved variables after assembly: "
-                             + ", ".join(leftover[:10]))
-    # common subexpressions (a flow written into two port equations, a density used by
-    # several elements) are evaluated once
-    ode, alg, quad, allv = (ca.cse(e) if e.numel() else e for e in (ode, alg, quad, allv))
-    x0 = []
-    for k, v in enumerate(states):
-        x0.append(ca.SX(table.vars[v].start) / x_nom[k])
-    z0 = []
-    for k, v in enumerate(z_vars):
-        z0.append(ca.SX(table.vars[v].start) / z_nom[k])
-    x0f = ca.Function("x0", [P], [ca.vertcat(*x0) if x0 else ca.SX(0, 1)])
-    z0f = ca.Function("z0", [P], [ca.vertcat(*z0) if z0 else ca.SX(0, 1)])
-    values_fn = ca.Function("values", [t, xs, zs, P], [allv])
-    m = Model(flat, st, states, z_vars, x_nom, z_nom, ode, alg, quad, xs, zs, P, t, x0f, z0f,
-              values_fn, names, units, quad_names, quad_units,
-              [p.name for p in table.params], pvals, explicit_count=explicit)
-    if flat.builder.events:
-        evs = flat.builder.events
-        m.events = evs
-        m.event_fn = ca.Function("events", [t, xs, zs, P],
-                                 [resolve(ca.vertcat(*[e.expr for e in evs]))])
-        pnames = {p.name: i for i, p in enumerate(table.params)}
-        for e in evs:
-            newp = ca.SX(P)
-            for sym, expr in e.updates:
-                newp[pnames[sym.name()]] = resolve(expr)
-            newx = ca.SX(xs)
-            for sym, expr in e.reinit:
-                k = states.index(table.index[sym.name()])
-                newx[k] = resolve(expr) / x_nom[k]
-            m.event_updates.append(ca.Function(f"upd{len(m.event_updates)}", [t, xs, zs, P],
-                                                [newp, newx]))
-    m.build_times["assemble_s"] = _time.perf_counter() - t0
-    return m
+    return quad_names, quad_units, quads
+
+
+def _add_events(m: Model, evs, table, resolve):
+    """The event functions and, per event, its update ``(t, xs, zs, p) -> (p, xs)``."""
+    t, xs, zs, P = m.t, m.xs, m.zs, m.p
+    m.events = evs
+    m.event_fn = ca.Function("events", [t, xs, zs, P],
+                             [resolve(ca.vertcat(*[e.expr for e in evs]))])
+    pnames = {p.name: i for i, p in enumerate(table.params)}
+    for e in evs:
+        newp = ca.SX(P)
+        for sym, expr in e.updates:
+            newp[pnames[sym.name()]] = resolve(expr)
+        newx = ca.SX(xs)
+        for sym, expr in e.reinit:
+            k = m.x.index(table.index[sym.name()])
+            newx[k] = resolve(expr) / m.x_nom[k]
+        m.event_updates.append(ca.Function(f"upd{len(m.event_updates)}", [t, xs, zs, P],
+                                            [newp, newx]))
 
 
 def _residual_scale(table, st, e):

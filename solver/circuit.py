@@ -14,6 +14,7 @@ Names are hierarchical and dotted: a component ``pistons`` inside sub-netlist in
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -93,7 +94,6 @@ class Circuit:
         values = {}
         for k, raw in params.items():
             if k not in decl:
-                import difflib
                 close = difflib.get_close_matches(k, decl.keys(), n=2)
                 hint = f" (did you mean {', '.join(close)}?)" if close else \
                     f" (known: {', '.join(decl)})"

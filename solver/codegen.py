@@ -8,6 +8,8 @@ statement per SX operation).
 """
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 import numpy as np
 
@@ -62,7 +64,6 @@ def to_python(f: ca.Function, name: str = "f"):
             raise NotImplementedError(f"SX operation {op} in {f.name()}")
     lines.append(f"    return {', '.join(outs)}" + ("," if len(outs) == 1 else ""))
     src = "\n".join(lines).replace("inf", "float('inf')") + "\n"
-    import math
     ns = {"_m": math, "_np": np}
     exec(compile(src, f"<codegen {name}>", "exec"), ns)
     return ns[name], src

@@ -1,13 +1,17 @@
 """Consistent initial values, with a report of what was fixed and what was solved.
 
 * ``fixed`` (default): every state starts at its start value (a parameter or a number); the
-  algebraic unknowns left to the DAE solver are solved by Newton given the states.
+  algebraic unknowns left to the DAE solver are solved by Newton given the states (the solver
+  layer's one consistent-initialisation routine, ``solver.interval.AlgebraicNewton``).
 * ``steady``: the states are solved too, for d x/dt = 0 and the algebraic equations, except
   *cyclic* states (no equation depends on them, e.g. a shaft angle) which stay fixed.
 * When Newton fails from the start values, a homotopy is tried: pseudo-transient
   continuation, i.e. the model itself integrated in time from the start values (the
   simplified problem is the transient, the target the steady state), then Newton again
   from where the transient settled.
+
+Every Newton solve here has the tolerance policy of ``solver.interval.NEWTON`` (iterate to
+round-off) and succeeds below the residual ``solver.interval.Z_FAIL``.
 """
 from __future__ import annotations
 
@@ -17,6 +21,9 @@ import casadi as ca
 import numpy as np
 
 from hydrospice.ports.errors import SolverError
+
+from .integrate import Integrator
+from .interval import Z_FAIL, AlgebraicNewton, Newton
 
 
 @dataclass
@@ -35,23 +42,9 @@ class InitResult:
 
 
 def _newton(fun, guess, params):
-    rf = ca.rootfinder("rf", "newton", fun, {"error_on_fail": False, "max_iter": 100,
-                                             "abstol": 1e-10})
-    with _quiet():
-        sol = np.array(rf(guess, params)).ravel()
-    res = np.array(fun(sol, params)).ravel()
-    ok = np.all(np.isfinite(sol)) and (res.size == 0 or np.max(np.abs(res)) < 1e-6)
-    return sol, ok, (np.max(np.abs(res)) if res.size else 0.0)
-
-
-class _quiet:
-    def __enter__(self):
-        from .integrate import capture_stderr
-        self._c = capture_stderr()
-        self._c.__enter__()
-
-    def __exit__(self, *a):
-        self._c.__exit__(*a)
+    """(solution, ok, residual) of fun(u, params) = 0 from ``guess``."""
+    sol, r = Newton(fun, "rf_init").solve(guess, params)
+    return sol, bool(r < Z_FAIL), r
 
 
 def initialise(model, p=None, mode="fixed", t0=0.0) -> InitResult:
@@ -69,10 +62,8 @@ def initialise(model, p=None, mode="fixed", t0=0.0) -> InitResult:
         if not len(m.z):
             check_fixed_starts(m, p, xs0, zs0, t0)
             return InitResult(xs0, zs0, xnames, [], "fixed states")
-        g = ca.Function("g", [m.zs, ca.vertcat(m.xs, m.p)],
-                        [ca.substitute(m.alg, m.t, t)])
-        z, ok, r = _newton(g, zs0, np.concatenate([xs0, p]))
-        if not ok:
+        z, r, _ = AlgebraicNewton(m, "rf_init").consistent(t0, xs0, zs0, p)
+        if not r < Z_FAIL:
             raise SolverError(f"{m.flat.circuit.name}: initial algebraic values not found "
                               f"(residual {r:.3g}) for {', '.join(znames[:8])}")
         check_fixed_starts(m, p, xs0, z, t0)
@@ -97,7 +88,6 @@ def initialise(model, p=None, mode="fixed", t0=0.0) -> InitResult:
     method = "steady state by Newton"
     if not ok:
         # homotopy: pseudo-transient continuation from the start values
-        from .integrate import Integrator
         xs, zs = xs0.copy(), zs0.copy()
         horizon = 1e-3
         for _ in range(12):

@@ -37,10 +37,6 @@ __all__ = ["load_netlist", "load_netlist_text", "TOP_KEYS", "SUBCIRCUIT_KEYS",
            "RESERVED_NAMES", "SIMULATION_CHOICES", "BUILTIN_PREFIX", "builtin_dir",
            "netlist_path", "import_plugin"]
 
-# names other modules imported while they were private here
-_builtin_dir = builtin_dir
-_import_plugin = import_plugin
-
 
 def _guard(file: str, fn):
     try:

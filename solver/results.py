@@ -1,9 +1,14 @@
 """Named, unit-carrying time series of every variable, output and quadrature."""
 from __future__ import annotations
 
+import difflib
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import xarray as xr
 
 
 @dataclass
@@ -32,7 +37,6 @@ class Result:
         if rows:
             rows.sort(key=lambda i: int(self.names[i][len(key) + 1:-1]))
             return self.data[rows]
-        import difflib
         close = difflib.get_close_matches(key, self.names, n=3)
         raise KeyError(f"no variable {key!r}" + (f"; did you mean {', '.join(close)}?" if close
                                                   else ""))
@@ -46,7 +50,6 @@ class Result:
         return self.t >= self.t[-1] - period * (1 + 1e-9)
 
     def to_frame(self):
-        import pandas as pd
         cols = {"time [s]": self.t}
         for n, u, row in zip(self.names, self.units, self.data):
             cols[f"{n} [{u}]"] = row
@@ -54,7 +57,6 @@ class Result:
 
     def to_dataset(self):
         """An xarray Dataset over time, one variable per result, units in attrs."""
-        import xarray as xr
         ds = xr.Dataset({n: ("time", row) for n, row in zip(self.names, self.data)},
                         coords={"time": self.t})
         ds["time"].attrs["units"] = "s"
@@ -66,8 +68,6 @@ class Result:
     def save(self, path):
         """CSV, Parquet or netCDF (``.nc``, for large runs) by extension; written to a
         temporary file, then renamed, so nothing half-written is left behind."""
-        import os
-        from pathlib import Path
         path = Path(path)
         tmp = path.with_name(path.name + ".part")
         try:

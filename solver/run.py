@@ -11,26 +11,26 @@ import time as _time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
-from .api import grid_for
+from .api import grid_for, simulate
 from .circuit import SIMULATION_DEFAULTS
-from .integrate import Integrator
+from .init import initialise
+from .integrate import check_values
+from .interval import AlgebraicNewton, IntervalIntegrator
 from .results import Result
 
 
 def simulate_segments(model, settings=None, params=None, segments=20, progress=True) -> Result:
     """Simulate with a progress bar: the output grid is cut into equal segments, all served
-    by ONE compiled interval integrator (see ``solver.events.IntervalIntegrator``), so a JIT
+    by ONE compiled interval integrator (``solver.interval.IntervalIntegrator``), so a JIT
     build compiles once. Initial values are checked and made consistent as in ``simulate``."""
-    from .events import IntervalIntegrator
-    from .init import initialise
     s = dict(SIMULATION_DEFAULTS)
     s.update(model.flat.circuit.simulation)
     s.update(settings or {})
     grid = grid_for(s)
     p = model.params(params)
     if model.events or len(model.x) == 0:
-        from .api import simulate
         return simulate(model, params=params, **{k: v for k, v in s.items()})
     n_int = len(grid) - 1
     # the largest number of equal segments not above `segments`
@@ -40,7 +40,6 @@ def simulate_segments(model, settings=None, params=None, segments=20, progress=T
     integ = IntervalIntegrator(model, s, np.linspace(0, 1, per + 1)[1:])
     bar = None
     if progress:
-        from tqdm import tqdm
         bar = tqdm(total=float(grid[-1] - grid[0]), unit="s", desc=model.flat.circuit.name,
                    bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s simulated [{elapsed}<{remaining}]")
     xs, zs = init.xs0, init.zs0
@@ -51,10 +50,7 @@ def simulate_segments(model, settings=None, params=None, segments=20, progress=T
     for k in range(nseg):
         a, b = grid[k * per], grid[(k + 1) * per]
         X, Z, Q = integ.run(a, b, xs, zs, p)
-        try:
-            steps += int(integ.F.stats().get("nsteps", 0))
-        except Exception:
-            pass
+        steps += integ.steps()
         Xs.append(X)
         Zs.append(Z)
         Qs.append(Q + q_off[:, None])
@@ -68,11 +64,9 @@ def simulate_segments(model, settings=None, params=None, segments=20, progress=T
     X, Z, Q = np.hstack(Xs), np.hstack(Zs), np.hstack(Qs)
     if len(model.z):
         # the algebraic values at the output times, polished by Newton as in simulate()
-        chk = Integrator.__new__(Integrator)
-        chk.model, chk.grid = model, grid
-        Z = chk.polish(p, X, Z)         # X: scaled states, as the integrator returns them
+        Z = AlgebraicNewton(model).polish(grid, X, Z, p)   # X: scaled states
     V = np.array(model.values_fn.map(len(grid))(grid, X, Z, np.repeat(p[:, None], len(grid), 1)))
-    Integrator.check_values(type("I", (), {"model": model, "grid": grid})(), V)
+    check_values(model, grid, V)
     data = np.vstack([V, Q]) if Q.size else V
     return Result(grid, model.value_names + model.quad_names, model.value_units + model.quad_units,
                   data, wall, {"init": init.report(), "nsteps": steps},

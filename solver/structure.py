@@ -45,6 +45,8 @@ import numpy as np
 
 from hydrospice.ports.errors import StructureError
 
+from .matching import dulmage_mendelsohn, max_matching, short_names, structure_error  # noqa: F401
+
 MAX_DIFF = 6
 
 
@@ -81,13 +83,6 @@ def _vars_in(table, e) -> set[int]:
         if k is not None:
             out.add(k)
     return out
-
-
-def _short(names, limit=12):
-    names = list(names)
-    if len(names) <= limit:
-        return ", ".join(names)
-    return ", ".join(names[:limit]) + f", ... ({len(names)} in all)"
 
 
 def _is_numeric_var(table, s):
@@ -236,151 +231,6 @@ def carry_start_values(table, alias) -> list[str]:
     return lines
 
 
-# ----------------------------------------------------------------------------- DM
-def dulmage_mendelsohn(n_eq, var_list, inc, match_ev):
-    """Coarse DM split from a maximum matching. Returns (over_eqs, over_vars, under_eqs,
-    under_vars) as sets; ``inc[e]`` are the unknowns of equation e."""
-    var_set = set(var_list)
-    match_ve = {v: e for e, v in match_ev.items()}
-    adj_v: dict[int, list[int]] = {v: [] for v in var_list}
-    for e in range(n_eq):
-        for v in inc[e]:
-            if v in var_set:
-                adj_v[v].append(e)
-    # over-determined: from unmatched equations, e -any-> v -matched-> e'
-    over_e, over_v = set(), set()
-    stack = [e for e in range(n_eq) if e not in match_ev]
-    over_e.update(stack)
-    while stack:
-        e = stack.pop()
-        for v in inc[e]:
-            if v in var_set and v not in over_v:
-                over_v.add(v)
-                e2 = match_ve.get(v)
-                if e2 is not None and e2 not in over_e:
-                    over_e.add(e2)
-                    stack.append(e2)
-    under_e, under_v = set(), set()
-    stack = [v for v in var_list if v not in match_ve]
-    under_v.update(stack)
-    while stack:
-        v = stack.pop()
-        for e in adj_v[v]:
-            if e not in under_e:
-                under_e.add(e)
-                v2 = match_ev.get(e)
-                if v2 is not None and v2 not in under_v:
-                    under_v.add(v2)
-                    stack.append(v2)
-    return over_e, over_v, under_e, under_v
-
-
-def _max_matching(n_eq, var_list, inc):
-    """Hopcroft-Karp on integer nodes (equation e -> e, variable v -> n_eq + v) with edges
-    added in sorted order, so the matching, and hence the assembled model, is the same in
-    every process (tuple nodes made it depend on PYTHONHASHSEED)."""
-    G = nx.Graph()
-    G.add_nodes_from(range(n_eq), bipartite=0)
-    G.add_nodes_from((n_eq + v for v in sorted(var_list)), bipartite=1)
-    vs = set(var_list)
-    for e in range(n_eq):
-        for v in sorted(inc[e]):
-            if v in vs:
-                G.add_edge(e, n_eq + v)
-    M = nx.bipartite.hopcroft_karp_matching(G, top_nodes=range(n_eq))
-    return {e: M[e] - n_eq for e in range(n_eq) if e in M}
-
-
-def structure_error(table, names, comps, inc, var_list, title="") -> StructureError:
-    n = len(names)
-    match = _max_matching(n, var_list, inc)
-    over_e, over_v, under_e, under_v = dulmage_mendelsohn(n, var_list, inc, match)
-    # the components short of equations: own unknowns minus own equations in the
-    # under-determined part (connection equations belong to no component)
-    deficit: dict[str, int] = {}
-    for v in under_v:
-        c = table.vars[v].component
-        deficit[c] = deficit.get(c, 0) + 1
-    for e in under_e:
-        deficit[comps[e]] = deficit.get(comps[e], 0) - 1
-    short = {c: d for c, d in deficit.items() if d > 0 and c in
-             {table.vars[v].component for v in under_v}}
-    match = _prefer_free_in(table, inc, var_list, match, set(short))
-    free = [v for v in var_list if v not in set(match.values())]
-    extra = [e for e in range(n) if e not in match]
-    parts = []
-    if free:
-        parts.append(f"under-determined by {len(free)}: free unknowns "
-                     f"{_short(table.vars[v].name for v in free)}; the under-determined part "
-                     f"involves {_short(sorted(table.vars[v].name for v in under_v))}")
-        comps_u = sorted({table.vars[v].component for v in under_v})
-        parts[-1] += f" (components {_short(comps_u)})"
-        if short:
-            parts[-1] += "; short of equations: " + ", ".join(
-                f"{c} by {d}" for c, d in sorted(short.items(), key=lambda kv: -kv[1]))
-    if extra:
-        parts.append(f"over-determined by {len(extra)}: surplus equations "
-                     f"{_short(names[e] for e in extra)}; the over-determined part "
-                     f"involves {_short(sorted(names[e] for e in over_e))}")
-    msg = (title + "; ".join(parts)) if parts else title + "structurally singular"
-    err = StructureError(msg)
-    err.free = [table.vars[v].name for v in free]
-    err.surplus = [names[e] for e in extra]
-    err.under_vars = sorted(table.vars[v].name for v in under_v)
-    err.over_eqs = sorted(names[e] for e in over_e)
-    return err
-
-
-def _prefer_free_in(table, inc, var_list, match, comps_short):
-    """Re-choose the maximum matching so that the unmatched (free) unknowns lie in the
-    components short of equations, by flipping alternating paths from each free unknown
-    elsewhere to a matched unknown of such a component."""
-    if not comps_short:
-        return match
-    match = dict(match)
-    vset = set(var_list)
-    adj: dict[int, list[int]] = {v: [] for v in var_list}
-    for e, vs in enumerate(inc):
-        for v in vs:
-            if v in vset:
-                adj[v].append(e)
-    for _ in range(len(var_list)):
-        match_ve = {v: e for e, v in match.items()}
-        free = [v for v in var_list if v not in match_ve]
-        todo = [u for u in free if table.vars[u].component not in comps_short]
-        if not todo:
-            break
-        moved = False
-        for u in todo:
-            # BFS u -e-> w (matched to e) ...; stop at w in a short component
-            prev = {u: None}
-            queue = [u]
-            target = None
-            while queue and target is None:
-                v = queue.pop(0)
-                for e in adj[v]:
-                    w = match.get(e)
-                    if w is None or w in prev:
-                        continue
-                    prev[w] = (v, e)
-                    if table.vars[w].component in comps_short:
-                        target = w
-                        break
-                    queue.append(w)
-            if target is None:
-                continue
-            w = target
-            while prev[w] is not None:       # flip: e rematched to v, w becomes free
-                v, e = prev[w]
-                match[e] = v
-                w = v
-            moved = True
-            break
-        if not moved:
-            break
-    return match
-
-
 # ----------------------------------------------------------------------------- main
 def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
     report = []
@@ -403,66 +253,8 @@ def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
         d = table.vars[v].der
         return d if (d is not None and d in active) else None
 
-
-    def unknown_set():
-        return sorted(v for v in active if der_of(v) is None)
-
-    order = [0] * len(eqs)
-    base_of: list[int | None] = [None] * len(eqs)    # eq i is the derivative of eq base_of[i]
-    deq: dict[int, int] = {}                          # eq -> its derivative eq
-    # --- structural regularity with each variable merged with its derivatives
-    def root(v):
-        while table.vars[v].der_of is not None:
-            v = table.vars[v].der_of
-        return v
-    merged_inc = [{root(v) for v in s} for s in inc]
-    merged_vars = sorted({root(v) for v in active} | set(loose))
-    if len(eqs) != len(merged_vars) or len(_max_matching(len(eqs), merged_vars, merged_inc)) \
-            != len(eqs):
-        raise structure_error(table, names, comps, merged_inc, merged_vars)
-
-    # --- Pantelides
-    unknowns = unknown_set()
-    match = _max_matching(len(eqs), unknowns, inc)
-    n_diff = 0
-    if len(match) < len(eqs):
-        match_ve = {v: e for e, v in match.items()}
-        for start in range(len(eqs)):
-            if start in match:
-                continue
-            i = start
-            for _ in range(MAX_DIFF + 1):
-                colored_e, colored_v = set(), set()
-                if _augment(i, inc, der_of, match, match_ve, colored_e, colored_v):
-                    break
-                for v in colored_v:
-                    table.der_index(v)
-                newmap = {}
-                for l in sorted(colored_e):
-                    de = table.der(eqs[l])
-                    eqs.append(de)
-                    names.append(f"der({names[l]})")
-                    comps.append(comps[l])
-                    order.append(order[l] + 1)
-                    base_of.append(l)
-                    inc.append(_vars_in(table, de))
-                    newmap[l] = len(eqs) - 1
-                    deq[l] = len(eqs) - 1
-                    n_diff += 1
-                active.clear()
-                active.update(_active(table, inc))
-                for v in colored_v:
-                    dv = table.vars[v].der
-                    e_old = match_ve.get(v)
-                    if e_old is not None and e_old in newmap:
-                        match[newmap[e_old]] = dv
-                        match_ve[dv] = newmap[e_old]
-                i = newmap[i]
-            else:
-                raise structure_error(table, names, comps, inc, unknown_set(),
-                                      "index reduction did not terminate: ")
-        report.append(f"index reduction (Pantelides): {n_diff} equations differentiated: "
-                      + _short(names[e] for e in range(len(eqs)) if order[e] > 0))
+    _check_regular(table, names, comps, inc, active, loose)
+    order, base_of, n_diff = _pantelides(table, eqs, names, comps, inc, active, der_of, report)
 
     # --- dummy derivatives
     dummies = set()
@@ -470,7 +262,7 @@ def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
         dummies = _dummy_derivatives(table, eqs, order, base_of, inc, active, der_of,
                                      param_values)
         report.append("dummy derivatives (now algebraic): "
-                      + _short(table.vars[v].name for v in sorted(dummies)))
+                      + short_names(table.vars[v].name for v in sorted(dummies)))
     # a state is a variable whose derivative appears and is not a dummy derivative (the
     # variable itself need not appear undifferentiated)
     states = sorted({table.vars[d].der_of for d in active
@@ -479,7 +271,7 @@ def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
     if len(unknowns) != len(eqs) or loose:
         raise structure_error(table, names, comps, inc, unknowns + loose,
                               f"{len(eqs)} equations for {len(unknowns) + len(loose)} unknowns: ")
-    match = _max_matching(len(eqs), unknowns, inc)
+    match = max_matching(len(eqs), unknowns, inc)
     if len(match) != len(eqs):
         raise structure_error(table, names, comps, inc, unknowns)
 
@@ -490,10 +282,75 @@ def analyse(table, exprs, names, comps, kinds, param_values=None) -> Structure:
                   f"{sum(1 for f in feeds if not f)} output-only blocks")
     for eqb, vb in loops:
         report.append(f"algebraic loop of {len(eqb)}: equations "
-                      f"{_short(names[e] for e in eqb)} in "
-                      f"{_short(table.vars[v].name for v in vb)}")
+                      f"{short_names(names[e] for e in eqb)} in "
+                      f"{short_names(table.vars[v].name for v in vb)}")
     return Structure(table, eqs, names, comps, order, alias, states, unknowns, sorted(dummies),
                      match, blocks, feeds, report, inc)
+
+
+def _check_regular(table, names, comps, inc, active, loose):
+    """Structural regularity with each variable merged with its derivatives: a square
+    system with a perfect matching, else the Dulmage-Mendelsohn report."""
+    merged_inc = [{_root(table, v) for v in s} for s in inc]
+    merged_vars = sorted({_root(table, v) for v in active} | set(loose))
+    if len(names) != len(merged_vars) or len(max_matching(len(names), merged_vars, merged_inc)) \
+            != len(names):
+        raise structure_error(table, names, comps, merged_inc, merged_vars)
+
+
+def _pantelides(table, eqs, names, comps, inc, active, der_of, report):
+    """Pantelides' index reduction: differentiates the equations of every structurally
+    singular subset until each equation matches a highest derivative. The derivative
+    equations are appended to ``eqs``, ``names``, ``comps`` and ``inc`` (and ``active``
+    updated) in place. Returns ``(order, base_of, n_diff)``: how often each equation was
+    differentiated, the equation each one is the derivative of, and how many were."""
+    def unknown_set():
+        return sorted(v for v in active if der_of(v) is None)
+
+    order = [0] * len(eqs)
+    base_of: list[int | None] = [None] * len(eqs)    # eq i is the derivative of eq base_of[i]
+    unknowns = unknown_set()
+    match = max_matching(len(eqs), unknowns, inc)
+    n_diff = 0
+    if len(match) >= len(eqs):
+        return order, base_of, n_diff
+    match_ve = {v: e for e, v in match.items()}
+    for start in range(len(eqs)):
+        if start in match:
+            continue
+        i = start
+        for _ in range(MAX_DIFF + 1):
+            colored_e, colored_v = set(), set()
+            if _augment(i, inc, der_of, match, match_ve, colored_e, colored_v):
+                break
+            for v in colored_v:
+                table.der_index(v)
+            newmap = {}
+            for l in sorted(colored_e):
+                de = table.der(eqs[l])
+                eqs.append(de)
+                names.append(f"der({names[l]})")
+                comps.append(comps[l])
+                order.append(order[l] + 1)
+                base_of.append(l)
+                inc.append(_vars_in(table, de))
+                newmap[l] = len(eqs) - 1
+                n_diff += 1
+            active.clear()
+            active.update(_active(table, inc))
+            for v in colored_v:
+                dv = table.vars[v].der
+                e_old = match_ve.get(v)
+                if e_old is not None and e_old in newmap:
+                    match[newmap[e_old]] = dv
+                    match_ve[dv] = newmap[e_old]
+            i = newmap[i]
+        else:
+            raise structure_error(table, names, comps, inc, unknown_set(),
+                                  "index reduction did not terminate: ")
+    report.append(f"index reduction (Pantelides): {n_diff} equations differentiated: "
+                  + short_names(names[e] for e in range(len(eqs)) if order[e] > 0))
+    return order, base_of, n_diff
 
 
 def _active(table, inc):
@@ -578,7 +435,7 @@ def _dummy_derivatives(table, eqs, order, base_of, inc, active, der_of, param_va
         if len(chosen) < len(h):
             # numerically singular at the sample point: fall back to a structural choice
             inc_h = [{k for k, v in enumerate(cand) if v in inc[e]} for e in h]
-            mm = _max_matching(len(h), list(range(len(cand))), inc_h)
+            mm = max_matching(len(h), list(range(len(cand))), inc_h)
             chosen = sorted(mm.values())
         sel = [cand[c] for c in chosen]
         dummies.update(sel)

@@ -14,6 +14,7 @@ connection set (``node:K``); ``to_dot`` and ``nx.write_graphml`` draw it.
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -21,9 +22,11 @@ import networkx as nx
 
 from hydrospice.components import Builder, SymbolTable
 from hydrospice.components.base import Medium
+from hydrospice.library.fluid import ConstantOil
 from hydrospice.ports.domains import compatible
 from hydrospice.ports.errors import HydrospiceError, NetlistError
-from .circuit import Circuit, Mark
+
+from .circuit import Circuit, ComponentSpec, Mark
 
 
 @dataclass
@@ -53,7 +56,6 @@ def _resolve(circuit: Circuit, ref: str, mark: Mark):
     comp, port = ref.rsplit(".", 1)
     spec = circuit.components.get(comp)
     if spec is None:
-        import difflib
         close = difflib.get_close_matches(comp, circuit.components.keys(), n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         raise mark.error(NetlistError, f"connection to unknown component {comp!r}{hint}")
@@ -67,12 +69,33 @@ def _resolve(circuit: Circuit, ref: str, mark: Mark):
 def flatten(circuit: Circuit) -> FlatSystem:
     table = SymbolTable()
     b = Builder(table)
+    _bind_components(circuit, table, b)
+    groups, marks, closed = _connection_sets(circuit)
+    G = _circuit_graph(circuit)
+    sets = []
+    for k, members in enumerate(sorted(groups.values())):
+        mark = marks[members[0]]
+        views = [(r, circuit.components[r[0]].instance.port_views[r[1]]) for r in members]
+        _check_set(views, mark)
+        G.add_node(f"node:{k}", kind="node", domain=views[0][1].domain.name)
+        for r, _ in views:
+            G.add_edge(f"port:{r[0]}.{r[1]}", f"node:{k}")
+        sets.append(members)
+        b.component = f"node{k}"
+        _connection_equations(b, views, k)
+    _close_unconnected(circuit, b, marks.keys(), closed)
+    # variables the components differentiate: their fixed starts are initial conditions
+    table.declared_states = {k for k, v in enumerate(table.vars) if v.der is not None}
+    return FlatSystem(circuit, table, b, G, sets)
+
+
+def _bind_components(circuit: Circuit, table: SymbolTable, b: Builder):
+    """Bind the media, then every other component, and collect its equations in ``b``."""
     media = {n: s.instance for n, s in circuit.components.items() if isinstance(s.instance, Medium)}
     if "fluid" not in media and any(s.instance.fluid_name == "fluid"
                                    for s in circuit.components.values()
                                    if not isinstance(s.instance, Medium)):
-        from hydrospice.library.fluid import ConstantOil  # default medium, as Amesim's FP00
-        from .circuit import ComponentSpec
+        # the default medium, as Amesim's FP00
         circuit.components["fluid"] = ComponentSpec("fluid", ConstantOil("fluid"))
         media["fluid"] = circuit.components["fluid"].instance
     for name, m in media.items():
@@ -93,7 +116,11 @@ def flatten(circuit: Circuit) -> FlatSystem:
             raise spec.mark.error(type(e), e.message, component=e.component or name,
                                   item=e.item) from None
 
-    # ----------------------------------------------------------------- connection sets
+
+def _connection_sets(circuit: Circuit):
+    """The connection sets (a port listed in several connections joins them), by root port:
+    ``(groups, marks, closed)`` with ``marks`` the first connection's mark of every connected
+    port and ``closed`` the ports declared closed."""
     parent: dict[tuple, tuple] = {}
 
     def find(x):
@@ -123,7 +150,11 @@ def flatten(circuit: Circuit) -> FlatSystem:
     groups: dict[tuple, list] = {}
     for r in parent:
         groups.setdefault(find(r), []).append(r)
+    return groups, marks, closed
 
+
+def _circuit_graph(circuit: Circuit) -> nx.Graph:
+    """The graph's component and port nodes (the connection-set nodes are added later)."""
     G = nx.Graph()
     for name, spec in circuit.components.items():
         G.add_node(f"comp:{name}", kind="component", type=spec.instance.type_name)
@@ -132,24 +163,17 @@ def flatten(circuit: Circuit) -> FlatSystem:
             G.add_node(f"port:{name}.{pname}", kind="port", domain=port.domain.name,
                        width=view.width, frame=port.frame or "")
             G.add_edge(f"comp:{name}", f"port:{name}.{pname}")
+    return G
 
-    sets = []
-    for k, members in enumerate(sorted(groups.values())):
-        mark = marks[members[0]]
-        views = [(r, circuit.components[r[0]].instance.port_views[r[1]]) for r in members]
-        _check_set(views, mark)
-        G.add_node(f"node:{k}", kind="node", domain=views[0][1].domain.name)
-        for r, _ in views:
-            G.add_edge(f"port:{r[0]}.{r[1]}", f"node:{k}")
-        sets.append(members)
-        b.component = f"node{k}"
-        _connection_equations(b, views, k)
 
+def _close_unconnected(circuit: Circuit, b: Builder, connected, closed):
+    """Close the ports in no connection set: declared-closed and optional ones (through =
+    0, signal inputs at their default); any other one is an error."""
     for name, spec in circuit.components.items():
         inst = spec.instance
         for pname, port in inst.ports().items():
             r = (name, pname)
-            if r in parent:
+            if r in connected:
                 continue
             view = inst.port_views[pname]
             if r not in closed and not port.optional:
@@ -161,9 +185,6 @@ def flatten(circuit: Circuit) -> FlatSystem:
                         f"connect it or list '{name}.{pname}' under closed:", component=name)
             b.component = f"{name}.{pname}"
             _close_port(b, view, port, spec.mark, name, pname)
-    # variables the components differentiate: their fixed starts are initial conditions
-    table.declared_states = {k for k, v in enumerate(table.vars) if v.der is not None}
-    return FlatSystem(circuit, table, b, G, sets)
 
 
 def _check_set(views, mark):

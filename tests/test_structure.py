@@ -15,8 +15,8 @@ import hydrospice.library  # noqa: F401
 from hydrospice.components import Component, Param, SymbolTable, Var
 from hydrospice.ports.errors import StructureError
 from hydrospice.solver import Circuit, build, simulate
-from hydrospice.solver.structure import (_max_matching, analyse, dulmage_mendelsohn,
-                                         eliminate_aliases)
+from hydrospice.solver.matching import max_matching
+from hydrospice.solver.structure import analyse, dulmage_mendelsohn, eliminate_aliases
 
 
 def system(*var_specs):
@@ -45,14 +45,14 @@ def names_of(st, vs):
 def test_maximum_matching_sizes():
     # e0: {a}, e1: {a}, e2: {a, b}, e3: {c, d}: vertex cover {a, e2, e3} -> at most 3
     inc = [{0}, {0}, {0, 1}, {2, 3}]
-    assert len(_max_matching(4, [0, 1, 2, 3], inc)) == 3
+    assert len(max_matching(4, [0, 1, 2, 3], inc)) == 3
     # greedy would take e0-a and strand e1; an augmenting path gives the perfect matching
     inc = [{0, 1}, {0}]
-    m = _max_matching(2, [0, 1], inc)
+    m = max_matching(2, [0, 1], inc)
     assert m == {0: 1, 1: 0}
     # a 5x5 "staircase" (lower bidiagonal): perfect matching on the diagonal
     inc = [{0}] + [{k - 1, k} for k in range(1, 5)]
-    m = _max_matching(5, list(range(5)), inc)
+    m = max_matching(5, list(range(5)), inc)
     assert m == {k: k for k in range(5)}
 
 
@@ -96,7 +96,7 @@ def test_dm_unique_surplus_and_free_are_named_exactly():
 def test_dm_function_directly():
     # rows e0..e3 over columns 0..3: e0 {0}, e1 {0}, e2 {1, 2}, e3 {1, 2, 3}
     inc = [{0}, {0}, {1, 2}, {1, 2, 3}]
-    m = _max_matching(4, [0, 1, 2, 3], inc)
+    m = max_matching(4, [0, 1, 2, 3], inc)
     over_e, over_v, under_e, under_v = dulmage_mendelsohn(4, [0, 1, 2, 3], inc, m)
     assert over_e == {0, 1} and over_v == {0}
     assert under_v == {1, 2, 3} and under_e == {2, 3}
