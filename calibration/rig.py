@@ -31,17 +31,19 @@ import pickle
 import signal
 import tempfile
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from hydrospice.analysis.fastpath import AlgebraicSolver, OutputEvaluator
+from hydrospice.analysis.fastpath import AlgebraicSolver, OutputEvaluator, classify
 from hydrospice.analysis.rig import Rig
 from hydrospice.analysis.rigspec import MapSpec
 from hydrospice.analysis.rigspec import Point as MapPoint
+from hydrospice.library.laws import walther_viscosity
 from hydrospice.ports.errors import HydrospiceError, SolverError
+from hydrospice.ports.units import parse_quantity
 from hydrospice.solver.interval import Dae, IntervalIntegrator
 
 from .problem import RigSpec
@@ -267,7 +269,6 @@ class CalRig(_Sim):
     """The rig of a calibration problem, built from its :class:`problem.RigSpec`."""
 
     def __init__(self, spec, maprig=None):
-        import hydrospice.library  # noqa: F401
         self.spec = spec
         self.map = maprig if maprig is not None else Rig(MapSpec.from_payload(spec.map_payload))
         m = self.model = self.map.model
@@ -276,7 +277,6 @@ class CalRig(_Sim):
         self.tau = np.linspace(0.0, 1.0, self.n + 1)
         self._integ = None
         # fixed parameters (problem's fixed:), SI
-        from hydrospice.ports.units import parse_quantity
         self.fixed = {}
         for k, v in (spec.fixed or {}).items():
             i = m.param_index(k)
@@ -290,7 +290,6 @@ class CalRig(_Sim):
                                             "p_low_port", "Q_drain") if r in outs}
         self.quads = sorted({v[0] for v in self.roles.values() if v[2]})
         self.values = sorted({v[0] for v in self.roles.values() if not v[2]})
-        from .fastpath import OutputEvaluator
         self.out = OutputEvaluator(m, self.values, self.n + 1)
         self.rho_i = m.param_index(self.map.rho_name) if self.map.rho_name in m.param_names \
             else None
@@ -313,7 +312,6 @@ class CalRig(_Sim):
     # ------------------------------------------------------------------ structure
     def structure(self):
         if self._structure is None:
-            from .fastpath import classify
             self._structure = classify(self.model, self.quads, self.values)
         return self._structure
 
@@ -345,7 +343,6 @@ class CalRig(_Sim):
         return ev, ehm, np.zeros(n, bool) | st.state
 
     def _role_sees_decoupled_z(self, role):
-        import casadi as ca
         name, _, q, _ = self.roles[role]
         m = self.model
         if q:
@@ -458,8 +455,6 @@ class CalRig(_Sim):
         every process then integrates exactly this DAE, whatever its own build would give,
         and a worker needs neither the netlist nor a build."""
         if self._payload is None:
-            import casadi as ca
-            from dataclasses import asdict
             m = self.model
             F = ca.Function("cal_dae", [m.t, m.xs, m.zs, m.p], [m.ode, m.alg, m.quad])
             settings = {k: v for k, v in asdict(self.spec).items()
@@ -537,9 +532,7 @@ class _Temperature:
         return None if v is None or not math.isfinite(v) else float(v), col
 
     def viscosity(self, T):
-        from types import SimpleNamespace
-        from hydrospice.library.fluid.mineral import MineralOil
-        nu = MineralOil.nu_walther(SimpleNamespace(nu40=self.nu40, nu100=self.nu100, T=T))
+        nu = walther_viscosity(self.nu40, self.nu100, T)
         return float(nu) * float(self.rho)
 
     def apply(self, p, pt) -> list:

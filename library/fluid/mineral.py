@@ -100,21 +100,16 @@ Default values and sources (ISO VG 46 mineral oil, HM / HLP, VI ~ 100)
 """
 from __future__ import annotations
 
-import math
-
 import casadi as ca
 
 from hydrospice.components import Medium, Param
-from hydrospice.library.laws import smooth_floor, softplus
+from hydrospice.library.laws import smooth_floor, softplus, walther_viscosity
 from hydrospice.ports.errors import ParameterError
 
 #: specific gas constant of dry air, J/(kg K)
 R_AIR = 287.05
 #: soft cap on the Barus exponent alpha (p - p_ref), keeps mu finite for any p
 BARUS_MAX_EXPONENT = 20.0
-_T40 = 313.15
-_T100 = 373.15
-_LN10 = math.log(10.0)
 
 
 class MineralOil(Medium, type_name="fluid.MineralOil"):
@@ -206,13 +201,9 @@ class MineralOil(Medium, type_name="fluid.MineralOil"):
         return v * q / (pg * v_l / B_l + v_g)
 
     def nu_walther(self):
-        """Kinematic viscosity (m^2/s) of the liquid at p_ref and T, Walther / ASTM D341."""
-        ll40 = ca.log10(ca.log10(self.nu40 * 1e6 + 0.7))
-        ll100 = ca.log10(ca.log10(self.nu100 * 1e6 + 0.7))
-        B = (ll40 - ll100) / (math.log10(_T100) - math.log10(_T40))
-        A = ll40 + B * math.log10(_T40)
-        loglog = A - B * ca.log10(self.T)
-        return (ca.exp(_LN10 * ca.exp(_LN10 * loglog)) - 0.7) * 1e-6
+        """Kinematic viscosity (m^2/s) of the liquid at p_ref and T, Walther / ASTM D341
+        (``laws.walther_viscosity``)."""
+        return walther_viscosity(self.nu40, self.nu100, self.T)
 
     def mu(self, p):
         pg, _ = smooth_floor(p, self.p_min)

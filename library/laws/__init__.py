@@ -32,7 +32,7 @@ from .hydraulic import (annular_gap_K, elastic_gap_leakage_factor, heated_viscos
                         orifice_mass_flow, poiseuille_pipe_K, poppet_flow_area,
                         pressure_opening_area, radial_land_K, reference_density,
                         spherical_land_K, throttling_temperature_rise, upstream,
-                        volumetric_flow)
+                        volumetric_flow, walther_viscosity)
 from .mechanical import coulomb_friction, end_stop_force, friction_torque, penalty_stop_force
 from .smoothing import (VALVE_RAMP_SMOOTHING, hyperbolic_pos, safe_div, smooth_abs,
                         smooth_floor, smooth_max, smooth_min, smooth_norm_rows, smooth_pos,
@@ -52,7 +52,7 @@ __all__ = [
     "hydraulic_diameter", "laminar_mass_flow", "laminar_pressure_drop", "orifice_mass_flow",
     "poiseuille_pipe_K", "poppet_flow_area", "pressure_opening_area", "radial_land_K",
     "reference_density", "spherical_land_K", "throttling_temperature_rise", "upstream",
-    "volumetric_flow",
+    "volumetric_flow", "walther_viscosity",
     # mechanical
     "coulomb_friction", "end_stop_force", "friction_torque", "penalty_stop_force",
     # bent-axis unit

@@ -185,3 +185,21 @@ def heated_viscosity_factor(alpha, dT):
     """mu0 / mu(T) for the exponential viscosity-temperature law mu = mu0 exp(-alpha dT)
     (Reynolds' law; alpha ~ 0.02-0.04 1/K for mineral oils near 40-60 degC)."""
     return ca.exp(alpha * dT)
+
+
+# ------------------------------------------------------------------ viscosity
+_T40, _T100 = 313.15, 373.15          # K: the two ASTM D341 reference temperatures
+
+
+def walther_viscosity(nu40, nu100, T):
+    """Kinematic viscosity (m^2/s) at temperature T (K) from the viscosities at 40 and 100
+    degC (m^2/s): Walther's equation, ASTM D341, log10 log10(nu_cSt + 0.7) = A - B log10 T.
+    Symbolic (CasADi) or numeric arguments."""
+    ll40 = ca.log10(ca.log10(nu40 * 1e6 + 0.7))
+    ll100 = ca.log10(ca.log10(nu100 * 1e6 + 0.7))
+    B = (ll40 - ll100) / (math.log10(_T100) - math.log10(_T40))
+    A = ll40 + B * math.log10(_T40)
+    loglog = A - B * ca.log10(T)
+    ln10 = math.log(10.0)
+    return (ca.exp(ln10 * ca.exp(ln10 * loglog)) - 0.7) * 1e-6
+
