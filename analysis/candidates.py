@@ -34,7 +34,7 @@ from .effects_catalog import Candidate
 from .fit import Baseline, FitResult, FreeParam, Problem, chi2_crit, param_unit
 
 if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
-    from .evaluate import RigEvaluator as RigModel
+    from .evaluate import RigEvaluator
 
 BIC_GAIN = 10.0          # "very strong" evidence (Kass & Raftery 1995)
 
@@ -43,7 +43,7 @@ BIC_GAIN = 10.0          # "very strong" evidence (Kass & Raftery 1995)
 class Setup:
     """A candidate ready to be fitted: its rig, free parameters, netlist mapping (None for a
     parameter candidate), derived parameter values and screening problem."""
-    rig: RigModel
+    rig: RigEvaluator
     free: list
     mapping: tuple | None
     derived: dict
@@ -90,7 +90,7 @@ def _cand_name(cand, rig):
     return cand.key if cand.key not in rig.component_names() else "fx_" + cand.key
 
 
-def _component_spec(cand: Candidate, rig: RigModel):
+def _component_spec(cand: Candidate, rig: RigEvaluator):
     """(name, netlist mapping) of a component candidate at its 'off' values."""
     decl = lookup(cand.type).parameters()
     name = _cand_name(cand, rig)
@@ -111,7 +111,7 @@ class CandidateRigs:
     off; ``shared``: key -> (name, netlist mapping) of those; ``unusable``: key -> why a
     candidate cannot be added; ``ctor(extra=None)``: builds a rig model with extra
     components (a candidate's own model)."""
-    base: RigModel
+    base: RigEvaluator
     shared: dict
     unusable: dict
     ctor: Callable
@@ -136,7 +136,7 @@ def candidate_rigs(cands, ctor) -> CandidateRigs:
     return CandidateRigs(base, shared, unusable, ctor)
 
 
-def _parameter_free(cand: Candidate, base: RigModel) -> list:
+def _parameter_free(cand: Candidate, base: RigEvaluator) -> list:
     """The FreeParam of a parameter candidate (existing model parameters set free)."""
     free = []
     for cp in cand.params:
@@ -177,7 +177,7 @@ def _setup_candidate(cand: Candidate, rigs: CandidateRigs, baseline) -> Setup:
     return Setup(rig, free, (name, spec), {f"{name}.{k}": float(v) for k, v in derived.items()})
 
 
-def _needs_no_integration(rig: RigModel, free) -> bool:
+def _needs_no_integration(rig: RigEvaluator, free) -> bool:
     """None of the parameters enters the integrated equations (outputs only)."""
     idx = {rig.model.param_index(t) for fp in free for t in fp.targets}
     return not (idx & (rig.state_params | rig.quad_params))

@@ -2,7 +2,7 @@
 channel (``compare``), their tables and summaries (``Comparison``), the report (tables,
 error maps, residual plots, HTML and JSON: ``write_compare_report``) and a console summary.
 
-    cmp = compare(rig, meas)             # rig: analysis.compare.RigModel; meas: Measurements
+    cmp = compare(rig, meas)             # rig: analysis.evaluate.RigEvaluator (compare.open_rig)
     cmp.errors                           # DataFrame: relative error model / measured - 1
     write_compare_report(cmp, "out/compare")
 """
@@ -112,7 +112,7 @@ def measured_channels(meas: Measurements, V_g: np.ndarray) -> pd.DataFrame:
 
 def compare(rig, meas: Measurements, params: dict | None = None, *,
             threshold: float = 0.01, label: str = "model", points=None) -> Comparison:
-    """Evaluate ``rig`` (an ``analysis.compare.RigModel``: ``rig.evaluate(points, params)``
+    """Evaluate ``rig`` (an ``analysis.evaluate.RigEvaluator``: ``rig.evaluate(points, params)``
     gives the model's channels and ``V_g`` per point) at every measured point and compare
     (relative errors)."""
     pts = meas.data if points is None else points

@@ -38,6 +38,7 @@ import pandas as pd
 
 from hydrospice.ports.errors import HydrospiceError
 
+from .fastpath import OutputEvaluator
 from .periodic import PeriodicRunner
 from .rig import Rig
 from .rigderive import case_source
@@ -82,7 +83,7 @@ class _State:
     p: np.ndarray                       # its parameters
     traj: tuple | None                  # (t, X, Z) of its last period
     averages: dict
-    V: np.ndarray | None = None         # the re-evaluated outputs on traj at p (lazy)
+    V: np.ndarray | None = None         # grid means of the outputs on traj at p (lazy)
 
 
 class RigEvaluator:
@@ -100,6 +101,7 @@ class RigEvaluator:
         self.quad_params = set(ca.jacobian(m.quad[rows], m.p).sparsity().get_col()) \
             if rows else set()
         self._values = [n for n in rig.averaged if n not in m.quad_names]
+        self._out = None                    # fastpath.OutputEvaluator of self._values
         self.cache: dict = {}
         self._last = None                   # (xs, zs, t) of the last converged evaluation
         self.stats = {"full": 0, "fast": 0, "periods": 0}
@@ -169,17 +171,19 @@ class RigEvaluator:
 
     # ------------------------------------------------------------------ evaluation
     def _fast(self, st: _State, pt, p):
-        """Cycle means at p on the stored trajectory (only output-side parameters changed)."""
+        """Cycle means at p on the stored trajectory (only output-side parameters changed):
+        ``analysis.fastpath.OutputEvaluator``'s means at the old and the new parameters, their
+        difference added to the stored means."""
         t, X, Z = st.traj
         avg = dict(st.averages)
         if self._values:
-            f = self.rig.runner().selected_values(self._values)
+            if self._out is None or self._out.n_grid != len(t):
+                self._out = OutputEvaluator(self.model, self._values, len(t))
             if st.V is None:
-                st.V = np.array(f(t, X, Z, np.repeat(st.p[:, None], len(t), 1)))
-            V = np.array(f(t, X, Z, np.repeat(p[:, None], len(t), 1)))
-            T = t[-1] - t[0]
+                st.V = self._out.means(t, X, Z, st.p[:, None])[:, 0]
+            V = self._out.means(t, X, Z, p[:, None])[:, 0]
             for i, n in enumerate(self._values):
-                avg[n] = st.averages[n] + float(np.trapezoid(V[i] - st.V[i], t)) / T
+                avg[n] = st.averages[n] + float(V[i] - st.V[i])
         self.stats["fast"] += 1
         return avg
 

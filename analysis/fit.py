@@ -31,7 +31,7 @@ from hydrospice.ports.units import convert, parse_quantity
 from .compare import CHANNELS, Comparison, Measurements, measured_channels
 
 if TYPE_CHECKING:     # the rig class is named in one place only: diagnose._rig_factory
-    from .evaluate import RigEvaluator as RigModel
+    from .evaluate import RigEvaluator
 
 FD_STEP = 0.02           # finite-difference step in the normalised parameter space [0, 1]
 FAILED_RESIDUAL = 1e3    # weighted residual of a point whose integration failed
@@ -197,7 +197,7 @@ class FitResult:
         return float(np.sqrt(np.nanmean(e ** 2)))
 
 
-def _displacements(rig: RigModel, points: pd.DataFrame) -> np.ndarray:
+def _displacements(rig: RigEvaluator, points: pd.DataFrame) -> np.ndarray:
     """The rig's geometric displacement at every point (its own plate angle)."""
     return np.array([rig.V_g(pt) for _, pt in points.iterrows()])
 
@@ -206,7 +206,7 @@ class Problem:
     """Weighted relative residuals (model / measured - 1) / sigma of a rig against
     measurements, as a function of the normalised free parameters u in [0, 1]."""
 
-    def __init__(self, rig: RigModel, meas: Measurements, points: pd.DataFrame, free,
+    def __init__(self, rig: RigEvaluator, meas: Measurements, points: pd.DataFrame, free,
                  channels, sigma: dict, fixed: dict | None = None):
         self.rig, self.meas, self.points = rig, meas, points
         self.free = list(free)
@@ -321,7 +321,7 @@ class Baseline:
         return self.problem.free
 
 
-def fit_baseline(rig: RigModel, meas: Measurements, points: pd.DataFrame, free, channels,
+def fit_baseline(rig: RigEvaluator, meas: Measurements, points: pd.DataFrame, free, channels,
                  sigma, max_nfev=10) -> Baseline:
     """The model as given and its local least-squares re-fit over ``free`` (FreeParam)."""
     prob = Problem(rig, meas, points, free, channels, sigma)
@@ -333,7 +333,7 @@ def fit_baseline(rig: RigModel, meas: Measurements, points: pd.DataFrame, free, 
 
 
 # ============================================================================ re-calibration
-def recalibrate(rig: RigModel, meas: Measurements, free, *, noise=DEFAULT_NOISE, channels=None,
+def recalibrate(rig: RigEvaluator, meas: Measurements, free, *, noise=DEFAULT_NOISE, channels=None,
                 points=None, max_nfev=25) -> FitResult:
     """Local least-squares re-calibration of ``free`` (``parse_free`` strings or FreeParam)
     against the measurements, warm-started from the rig's current values."""

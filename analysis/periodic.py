@@ -52,6 +52,17 @@ from hydrospice.ports.errors import SolverError
 from hydrospice.solver.interval import IntervalIntegrator
 
 
+def cycle_change(cur: dict, prev: dict, scales: dict | None = None) -> float:
+    """The convergence measure of a periodic steady state (the one definition, also the
+    calibration's): the largest change of a cycle mean between two successive periods,
+    relative to max(|mean|, |previous mean|, ``scales[o]``) - the absolute floor of an output
+    whose mean passes through zero (module docstring)."""
+    scales = scales or {}
+    return max((abs(cur[o] - prev[o]) /
+                max(abs(cur[o]), abs(prev[o]), abs(scales.get(o, 0.0)), 1e-300)
+                for o in cur), default=0.0)
+
+
 @dataclass
 class PeriodicResult:
     converged: bool
@@ -208,10 +219,7 @@ class PeriodicRunner:
             xs, zs = X[:, -1], (Z[:, -1] if Z.size else zs)
             t_a = t_a + period
             if prev is not None and k >= min_periods:
-                change = max(abs(avg[o] - prev[o]) /
-                             max(abs(avg[o]), abs(prev[o]), abs(scales.get(o, 0.0)), 1e-300)
-                             for o in outputs)
-                if change < tol:
+                if cycle_change(avg, prev, scales) < tol:
                     converged = True
                     break
             prev = avg

@@ -10,13 +10,14 @@ point's name in the operating-point file), samples over the shaft angle (``angle
 time ``t [s]`` converted with the point's speed) of any of the channels ``M`` (shaft torque),
 ``p_A``, ``p_B``, ``p_HP``, ``p_LP`` (port pressures, the same reference as the rig model:
 absolute in hydrospice's rigs), ``Q_A``, ``Q_B``, ``Q_HP``, ``Q_LP`` (port flows). The model
-side is one revolution from the point's periodic state (``RigModel.cache``), 360 outputs per
-revolution, against the model's own shaft angle (the speed source's ``flange.phi``, modulo
-360 deg); the measured angle plus ``# angle_offset:`` is on that scale. The model is
-interpolated (periodically) at the measured angles; the error is ``model - measured`` in the
-channel's unit, and relative to the measured mean magnitude (``rel``). Per series: RMS and
-max error, the mean offset, the ripple (peak-to-peak) measured and modelled, and the phase
-lag of the model (circular cross-correlation of the ripples, degrees; > 0: the model lags).
+side is one revolution from the point's periodic state (``RigEvaluator.cache``,
+``analysis.evaluate``), 360 outputs per revolution, against the model's own shaft angle (the
+angle of the port the unit exposes as ``shaft``, modulo 360 deg); the measured angle plus
+``# angle_offset:`` is on that scale. The model is interpolated (periodically) at the measured
+angles; the error is ``model - measured`` in the channel's unit, and relative to the measured
+mean magnitude (``rel``). Per series: RMS and max error, the mean offset, the ripple
+(peak-to-peak) measured and modelled, and the phase lag of the model (circular
+cross-correlation of the ripples, degrees; > 0: the model lags).
 
 Validation: a file that cannot be used raises ``SeriesError`` (one line,
 ``file:line: column 'name [unit]': what``); a bad row is excluded with one message
@@ -322,7 +323,7 @@ def compare_series(rig, meas, sset: SeriesSet, label="model") -> SeriesCompariso
         ss = [s for s in ss if s.channel in avail]
         if not ss:
             continue
-        # RigModel.evaluate keys its periodic states by the point's position
+        # RigEvaluator.evaluate keys its periodic states by the point's position
         ang, mod = model_revolution(rig, i, pt, [s.channel for s in ss])
         for s in ss:
             ym = _periodic_interp(ang, mod[s.channel], s.angle)

@@ -93,7 +93,8 @@ class Evaluator:
             # an ODE-alone model's references: CVODES to periodic state, then z(t) by
             # Newton along the last period (cheap); confirmations run IDAS
             futs.append((k, self.executor.submit(simulate_task, self.ref, p, op.T, xs, zs,
-                                                 0.0, True, not self.rig.ode_alone)))
+                                                 0.0, True, not self.rig.ode_alone,
+                                                 self.rig.scales(op, p))))
         for k, f in futs:
             tr: Traj = f.result()
             self.refs[k] = Reference(tr.xs_end, tr.zs_end, tr.t_end, tr.periods, tr.converged,
@@ -178,7 +179,7 @@ class Evaluator:
         op = self.ops[k]
         ref = self.refs[k]
         tr = self.executor.submit(simulate_task, self.ref, p, op.T, ref.xs, ref.zs,
-                                  ref.t_end, converge).result()
+                                  ref.t_end, converge, None, self.rig.scales(op, p)).result()
         return tr, self.rig.efficiencies(op, tr, p)[0]
 
     def confirm(self, thetas_by_point, progress=None):
@@ -190,7 +191,8 @@ class Evaluator:
             op = self.ops[k]
             ref = self.refs[k]
             futs.append((k, p, self.executor.submit(simulate_task, self.ref, p, op.T, ref.xs,
-                                                    ref.zs, ref.t_end, True)))
+                                                    ref.zs, ref.t_end, True, None,
+                                                    self.rig.scales(op, p))))
         out = {}
         for k, p, f in futs:
             tr = f.result()

@@ -357,7 +357,7 @@ def _rig_spec(cx, rd, base: Path):
     temperature; returns ``(RigSpec, MapSpec)``."""
     cx.keys(rd, "rig", RIG)
     if ("map" in rd) == ("netlist" in rd):
-        raise cx.err("rig", "give map: (a map spec file, analysis/maps.py) or netlist: (a rig "
+        raise cx.err("rig", "give map: (a rig spec file, analysis/rigspec.py) or netlist: (a rig "
                             "netlist with a map: block or a *_map.yaml beside it)",
                      getattr(rd, "mark", None))
     key = "map" if "map" in rd else "netlist"

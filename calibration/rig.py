@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 
 from hydrospice.analysis.fastpath import AlgebraicSolver, OutputEvaluator, classify
+from hydrospice.analysis.periodic import cycle_change
 from hydrospice.analysis.rig import Rig
 from hydrospice.analysis.rigspec import MapSpec
 from hydrospice.analysis.rigspec import Point as MapPoint
@@ -169,7 +170,7 @@ class _Sim:
         return True
 
     def simulate(self, p, T, xs0, zs0=None, t0=0.0, settle=None, converge=False,
-                 tol=None, max_periods=None, full=None) -> Traj:
+                 tol=None, max_periods=None, full=None, scales=None) -> Traj:
         """``settle`` periods then one kept (``converge``: until the cycle means change by
         less than ``tol`` between two periods, at most ``max_periods``). ``full`` (default:
         ``converge``): integrate the whole DAE even when the ODE could go alone. When IDAS
@@ -180,7 +181,8 @@ class _Sim:
         full = bool(converge) if full is None else bool(full)
         alone = self.ode_alone and not full
         try:
-            tr = self._simulate(p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone)
+            tr = self._simulate(p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone,
+                                scales)
             if alone and converge and tr.error is None:
                 # a reference state: z(t) along the kept period too (Newton's start later)
                 if not self._mechanics_after(tr, zs0, "ode alone + newton"):
@@ -212,7 +214,10 @@ class _Sim:
         tr.solver = how
         return True
 
-    def _simulate(self, p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone):
+    def _simulate(self, p, T, xs0, zs0, t0, settle, converge, tol, max_periods, alone,
+                  scales=None):
+        """See :meth:`simulate`; the convergence test is the periodic runner's
+        (``analysis.periodic.cycle_change``, ``scales``: the absolute floors)."""
         tic = _time.perf_counter()
         nz = self.dae.nz
         p = np.asarray(p, float)
@@ -234,8 +239,7 @@ class _Sim:
                 q, v = self._means(t, X, Z, qend, p, T, z_ok=not alone)
                 cur = {**q, **v}
                 if prev is not None:
-                    change = max(abs(cur[o] - prev[o]) / max(abs(cur[o]), abs(prev[o]),
-                                                              1e-300) for o in cur)
+                    change = cycle_change(cur, prev, scales)
                 prev = cur
             if converge:
                 if k >= 2 and change < tol:
@@ -378,6 +382,12 @@ class CalRig(_Sim):
         w = abs(float(self.map.axes(mp)["speed"]))
         V_g = float(self.map.V_g(p, mp))
         return Operating(index, pt, mp, p, T, w, V_g, notes)
+
+    def scales(self, op: Operating, p) -> dict:
+        """The absolute floors of the convergence test at a point (``Rig.scales``), for the
+        outputs this rig averages."""
+        s = self.map.scales(op.map_point, p)
+        return {n: s[n] for n in self.quads + self.values if n in s}
 
     # ------------------------------------------------------------------ simulation
     # ------------------------------------------------------------------ efficiencies
@@ -621,13 +631,14 @@ def init_worker(ref, payload=None):
         r.integrator(full=False)
 
 
-def simulate_task(ref, p, T, xs0, zs0, t0, converge=False, full=None):
+def simulate_task(ref, p, T, xs0, zs0, t0, converge=False, full=None, scales=None):
     """The task sent to a worker: one point, one parameter vector (``converge``: to
-    periodic convergence; ``full``: see ``_Sim.simulate``)."""
+    periodic convergence, with the absolute floors ``scales``; ``full``: see
+    ``_Sim.simulate``)."""
     rig = worker_rig(ref)
     if converge:
         return rig.simulate(p, T, xs0, zs0, t0, converge=True, tol=rig.spec.reference_tol,
-                            full=full)
+                            full=full, scales=scales)
     return rig.simulate(p, T, xs0, zs0, t0, full=full)
 
 
