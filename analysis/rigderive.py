@@ -28,18 +28,36 @@ from __future__ import annotations
 
 from .rigspec import MapError
 
-__all__ = ["derive_map", "case_source"]
+__all__ = ["derive_map", "case_source", "connection_sets", "node_of"]
 
 CHAMBER_TYPES = ("bentaxis.ChamberSet", "bentaxis.VariableChamberSet")
 SOURCE_TYPES = ("hydraulic.PressureSource",)
 SPEED_TYPES = ("mechanical.SpeedSource",)
 
 
+def connection_sets(circuit) -> list[set]:
+    """The circuit's connection sets: its connections merged where they share a port (a
+    ``connect:`` key and a ``connections:`` line on the same port are one node)."""
+    merged: list[set] = []
+    for cn in circuit.connections:
+        s = set(cn.ports)
+        for m in [m for m in merged if m & s]:
+            s |= m
+            merged.remove(m)
+        merged.append(s)
+    return merged
+
+
+def node_of(sets, ref) -> set:
+    """The connection set holding port ``ref`` (just the port when it is unconnected)."""
+    return next((s for s in sets if ref in s), {ref})
+
+
 class _Walk:
     def __init__(self, circuit, model, file):
         self.c, self.m, self.file = circuit, model, file
         self.types = {n: s.instance.type_name for n, s in circuit.components.items()}
-        self.sets = [set(cn.ports) for cn in circuit.connections]
+        self.sets = connection_sets(circuit)
 
     def err(self, msg):
         stem = self.file.rsplit("/", 1)[-1].rsplit(".", 1)[0]
@@ -49,10 +67,7 @@ class _Walk:
                         "torque: ...}}); see hydrospice.analysis.rigspec", file=self.file)
 
     def node(self, ref):
-        for s in self.sets:
-            if ref in s:
-                return s
-        return {ref}
+        return node_of(self.sets, ref)
 
     def unit(self):
         ch = [n for n, t in self.types.items() if t in CHAMBER_TYPES]

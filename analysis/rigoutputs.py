@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import re
 
+from .rigderive import connection_sets, node_of
 from .rigspec import LOSS_OUTPUT, LOSS_QUAD, _UNIT_OF_MEAN, _closest, _display
 
 __all__ = ["RigOutputs"]
@@ -97,9 +98,9 @@ class RigOutputs:
         c = self.model.flat.circuit
         unit = self.unit
         exposed = c.instance_ports.get(unit, {})
+        sets = connection_sets(c)
         for role, uport in meters.items():
-            inner = exposed.get(uport)
-            node = next((set(cn.ports) for cn in c.connections if inner in cn.ports), set())
+            node = node_of(sets, exposed.get(uport))
             for ref in sorted(node):
                 comp, port = ref.rsplit(".", 1)
                 q = f"{comp}.mass_{port}"
