@@ -152,7 +152,7 @@ class RigSpec:
     jit: bool = False
     fixed: dict = field(default_factory=dict)     # model parameter -> value (SI or "10 um")
     ode_alone: str = "auto"               # auto | true | false (rig._Sim)
-    temperature: dict = field(default_factory=dict)   # rig._Temperature (SI values)
+    temperature: dict = field(default_factory=dict)   # temperature.Temperature (SI values)
 
     def key(self) -> str:
         """Identity of the worker-side rig: the model and the integration settings. Not the

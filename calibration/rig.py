@@ -42,12 +42,12 @@ from hydrospice.analysis.periodic import cycle_change
 from hydrospice.analysis.rig import Rig
 from hydrospice.analysis.rigspec import MapSpec
 from hydrospice.analysis.rigspec import Point as MapPoint
-from hydrospice.library.laws import walther_viscosity
 from hydrospice.ports.errors import HydrospiceError, SolverError
 from hydrospice.ports.units import parse_quantity
 from hydrospice.solver.interval import Dae, IntervalIntegrator
 
 from .problem import RigSpec
+from .temperature import Temperature
 
 __all__ = ["CalRig", "Traj", "simulate_task", "worker_rig"]
 
@@ -268,7 +268,6 @@ class _Sim:
                     solver="idas" if nz else "cvodes")
 
 
-
 class CalRig(_Sim):
     """The rig of a calibration problem, built from its :class:`problem.RigSpec`."""
 
@@ -308,7 +307,7 @@ class CalRig(_Sim):
             raise HydrospiceError("rig.periodic.ode_alone: true, but the model's ODE or a "
                                   "quadrature in use depends on algebraic unknowns")
         self.ode_alone = bool(st.ode_alone) and mode not in (False, "false", "off")
-        self.temperature = _Temperature(getattr(spec, "temperature", None) or {}, m,
+        self.temperature = Temperature(getattr(spec, "temperature", None) or {}, m,
                                         self.map.speed)
         self._ref = None
         self._payload = None
@@ -495,69 +494,6 @@ class CalRig(_Sim):
             self._ref = RigRef(d["key"], str(path), self.spec)
             _RIGS[d["key"]] = self
         return self._ref
-
-
-class _Temperature:
-    """A measured temperature -> model parameters (``rig.temperature`` of the problem file).
-
-    ``{param: fluid.T}``: the model's own temperature parameter (``fluid.MineralOil``: its
-    viscosity, density and air content follow T); ``{viscosity: fluid.mu0, nu40, nu100[,
-    rho]}``: a fluid with a constant viscosity gets mu = nu(T) rho, nu(T) by the Walther
-    equation (ASTM D341) through the data-sheet points nu40 (40 C) and nu100 (100 C) -
-    ``library.fluid.mineral.MineralOil.nu_walther``, the one home of that law; rho: the
-    given density, else the model's ``fluid.rho0``. ``column``: T_oil (default), T_A, T_B,
-    T_dr, or ``high`` (the high-pressure port's). Without a ``temperature:`` block a model
-    parameter ``fluid.T`` is set from the rows' T_oil when they have one. Rows without the
-    temperature keep the netlist's value (noted)."""
-
-    def __init__(self, spec: dict, model, speed=()):
-        m = model
-        spec = dict(spec or {})
-        self.auto = not spec
-        if self.auto and "fluid.T" in m.param_names:
-            spec = {"param": "fluid.T"}
-        self.column = spec.get("column", "T_oil")
-
-        def index(key):
-            if not spec.get(key):
-                return None
-            try:
-                return m.param_index(spec[key])
-            except HydrospiceError as exc:
-                raise HydrospiceError(f"rig.temperature.{key}: {exc.message}") from None
-        self.param_i = index("param")
-        self.visc_i = index("viscosity")
-        self.nu40, self.nu100 = spec.get("nu40"), spec.get("nu100")
-        rho = spec.get("rho")
-        if rho is None and self.visc_i is not None and "fluid.rho0" in m.param_names:
-            rho = float(m.param_values[m.param_index("fluid.rho0")])
-        self.rho = rho
-        self.active = self.param_i is not None or self.visc_i is not None
-
-    def temperature(self, pt):
-        col = self.column
-        if col == "high":
-            col = "T_B" if pt.high_port == "B" else "T_A"
-        v = (pt.raw or {}).get(col)
-        return None if v is None or not math.isfinite(v) else float(v), col
-
-    def viscosity(self, T):
-        nu = walther_viscosity(self.nu40, self.nu100, T)
-        return float(nu) * float(self.rho)
-
-    def apply(self, p, pt) -> list:
-        """Write the point's temperature into ``p``; notes."""
-        if not self.active:
-            return []
-        T, col = self.temperature(pt)
-        if T is None:
-            return [] if self.auto else [f"{pt.file}:{pt.line}: no {col}: the netlist's "
-                                         "temperature / viscosity is used"]
-        if self.param_i is not None:
-            p[self.param_i] = T
-        if self.visc_i is not None:
-            p[self.visc_i] = self.viscosity(T)
-        return []
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,6 @@ import time as _time
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from hydrospice.ports.errors import SolverError
 
@@ -116,7 +115,7 @@ class Integrator:
         if nq:
             qf = ca.Function("q", [m.t, m.xs, m.zs, m.p], [m.quad]).map(N)
             qv = np.array(qf(self.grid, X, Z, np.repeat(p[:, None], N, 1)))
-            Q = cumulative_trapezoid(qv, self.grid, axis=1, initial=0)
+            Q = _cumulative_trapezoid(qv, self.grid)
         return X, Z, Q, V, _time.perf_counter() - t0, {"nsteps": 0}
 
     def check_values(self, V):
@@ -238,3 +237,10 @@ def check_values(model, grid, V):
                 f"t = {grid[j]:.6g} s is outside its plausible range [{lo:g}, {hi:g}] "
                 f"(component {table.vars[k].component}): is a flow trapped in a closed "
                 f"volume, or a relief path missing?")
+
+
+def _cumulative_trapezoid(y, t):
+    """The running trapezoidal integral of the rows of y over t, starting at 0."""
+    inc = 0.5 * (y[:, 1:] + y[:, :-1]) * np.diff(t)
+    return np.concatenate([np.zeros((y.shape[0], 1)), np.cumsum(inc, axis=1)], axis=1)
+

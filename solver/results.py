@@ -7,8 +7,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-import xarray as xr
 
 
 @dataclass
@@ -53,10 +51,12 @@ class Result:
         cols = {"time [s]": self.t}
         for n, u, row in zip(self.names, self.units, self.data):
             cols[f"{n} [{u}]"] = row
+        import pandas as pd              # a table: imported when one is made
         return pd.DataFrame(cols)
 
     def to_dataset(self):
         """An xarray Dataset over time, one variable per result, units in attrs."""
+        import xarray as xr              # a writer: imported when a file is written
         ds = xr.Dataset({n: ("time", row) for n, row in zip(self.names, self.data)},
                         coords={"time": self.t})
         ds["time"].attrs["units"] = "s"

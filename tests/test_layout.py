@@ -52,6 +52,11 @@ OPTIONAL_EXTRAS = {
     "matplotlib": "importing pyplot selects a backend; only plotting calls may do that",
     "fcntl": "POSIX only; file locking falls back where it is missing",
     "importlib": "plugin loading: the module to load is known only at run time",
+    "xarray": "a file writer (netCDF) that costs ~0.4 s to import: imported where a file is "
+              "written, so that map workers and the command line start fast",
+    "pyarrow": "a file writer (Parquet), imported where the file is written (as xarray)",
+    "pandas": "tables (0.3 s to import): the solver's Result makes one only when asked, so "
+              "a map worker that never makes a table does not pay for it",
 }
 
 # In-package imports kept inside a function, by (file, imported module): each breaks an

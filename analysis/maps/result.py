@@ -18,10 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
-import xarray as xr
 
 from ..parallel import JsonlCheckpoint, read_jsonl
 from ..rigspec import MapError, Point
@@ -71,6 +67,7 @@ class MapResult:
             rows.append(row)
         order = ["n", "dp", "displacement", "converged", "periods"] + value_cols + \
             ["wall", "start", "error"]
+        import pandas as pd              # a table: imported when one is made
         df = pd.DataFrame(rows)
         for k in order:
             if k not in df:
@@ -109,6 +106,7 @@ class MapResult:
                 if y is not None and len(y) == na:
                     tr[k][i] = y
         dims = ("displacement", "dp", "n")
+        import xarray as xr              # a writer: imported when a file is written
         ds = xr.Dataset({k: (dims, v) for k, v in data.items()},
                         coords={"displacement": list(g.displacement), "dp": list(g.dp),
                                 "n": list(g.speed)})
@@ -156,6 +154,8 @@ class MapResult:
         units = df.attrs["units"]
 
         def wpq(p):
+            import pyarrow as pa         # a writer: imported when the file is written
+            import pyarrow.parquet as pq
             t = pa.Table.from_pandas(df, preserve_index=False)
             md = dict(t.schema.metadata or {})
             md[b"units"] = json.dumps(units).encode()
