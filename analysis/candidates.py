@@ -136,11 +136,24 @@ def candidate_rigs(cands, ctor) -> CandidateRigs:
     return CandidateRigs(base, shared, unusable, ctor)
 
 
+def _by_type(rig: RigEvaluator, target: str) -> list:
+    """A candidate's target pattern: ``{unit}.chambers.V_dead`` (names), or
+    ``<TYPE>.PARAM`` - that parameter of every component of the unit whose type matches TYPE
+    (``<bentaxis.ValvePlate*>.Cq_max``: the valve plate, whatever the unit file calls it)."""
+    if not target.startswith("<"):
+        return [target]
+    tpat, _, param = target[1:].partition(">.")
+    pre = rig.unit + "." if rig.unit else ""
+    return [f"{n}.{param}" for n, c in rig.circuit.components.items()
+            if n.startswith(pre) and fnmatch.fnmatchcase(c.instance.type_name, tpat)]
+
+
 def _parameter_free(cand: Candidate, base: RigEvaluator) -> list:
     """The FreeParam of a parameter candidate (existing model parameters set free)."""
     free = []
     for cp in cand.params:
         pats = [t.format(unit=base.unit) for t in (cand.targets or {}).get(cp.name, [])]
+        pats = [q for t in pats for q in _by_type(base, t)]
         targets = [p for p in base.model.param_names if any(fnmatch.fnmatchcase(p, t)
                                                            for t in pats)]
         if not targets:

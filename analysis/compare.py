@@ -101,6 +101,7 @@ def synthetic_measurements(rig: RigEvaluator, points, params: dict | None = None
     out = pts.copy().reset_index(drop=True)
     out["p_LP"] = [rig.rig.axes(op)["p_low"] for op in ops]   # the level the data were made at
     out["mode"] = [r["mode"] for r in rows]
+    out["high_port"] = [r["high_port"] for r in rows]
     for c in ("Q_HP", "Q_LP", "Q_dr", "M", "eta_v", "eta_hm", "eta_t"):
         out[c] = [r.get(c, np.nan) for r in rows]
     return Measurements(out, [], "synthetic")

@@ -70,7 +70,8 @@ class Candidate:
     exact_off: bool = True               # 'off' values give exactly the rig without it
     scan: str = "coarse"                 # screening grid: coarse | fine (thresholds)
     follow: tuple = ()                   # component params set with the displacement (beta)
-    targets: dict | None = None          # kind parameter: CParam.name -> [model param patterns]
+    targets: dict | None = None          # kind parameter: CParam.name -> [patterns: names, or
+    #                                      "<TYPE>.PARAM" of the unit's components by type]
     source: str = "library"
     note: str = ""
 
@@ -192,13 +193,13 @@ BUILTIN = [
               "does not depend on speed; no change of the drain",
               [CParam("V_dead", 0.3, 6.0, 1.0, "cm^3", scale="log", rel=True,
                       doc="chamber dead volume (factor of the model's)")],
-              kind="parameter", targets={"V_dead": ["{unit}.chambers.V_dead"]}),
+              kind="parameter", targets={"V_dead": ["<bentaxis.*ChamberSet>.V_dead"]}),
     Candidate("port_channels", "pressure drop in the port channels", "eta_hm",
               "a throttling loss ~ rho Q^2 / (Cq A)^2 between the ports and the chambers: the "
               "eta_hm error grows with n^2/dp (motor: less torque, pump: more)",
               [CParam("Cq_max", 0.15, 0.9, None, "1",
                       doc="discharge coefficient of the port / kidney openings")],
-              kind="parameter", targets={"Cq_max": ["{unit}.plate.Cq_max"]}),
+              kind="parameter", targets={"Cq_max": ["<bentaxis.ValvePlateTable>.Cq_max"]}),
     Candidate("incomplete_filling", "incomplete filling at high speed", "eta_v",
               "a delivered-flow loss above a critical speed (pump mode), independent of "
               "pressure: the eta_v error is zero at low speed and grows beyond n_crit",

@@ -69,6 +69,9 @@ def point_of_row(rig: Rig, row) -> Point:
     if rig.mu_name and _finite(row.get("mu")):
         sets.append((rig.mu_name, float(row["mu"])))
     mode = row.get("mode") if isinstance(row.get("mode"), str) else None
+    hp = row.get("high_port")
+    if hp in ("A", "B"):         # the port pressures say which way the unit turns
+        n = abs(n) * rig.direction(mode, hp)
     return Point(n, abs(float(row["dp"])) * 1e-5, x, (), mode, p_low, tuple(sets))
 
 

@@ -506,17 +506,16 @@ def read_measurements(path, default_mode="motor", V_g_max=None) -> Measurements:
 
 
 def measurements_from_set(ms: MeasurementSet) -> Measurements:
-    """Adapter: a MeasurementSet -> Measurements (SI frame). The sign of the speed follows
-    the high-pressure port (motor: B high turns +phi; pump: A high), the convention of the
-    rigs; port flows Q_A / Q_B become Q_HP / Q_LP."""
+    """Adapter: a MeasurementSet -> Measurements (SI frame). The speed as written and the
+    high-pressure port (``high_port``, when the row gives both port pressures: the rig then
+    takes the direction of rotation from it, ``analysis.rig.Rig.direction``); port flows
+    Q_A / Q_B become Q_HP / Q_LP."""
     rows = []
     for P in ms.points:
-        hp = P.high_port
-        sign = (1.0 if (P.mode == "motor") == (hp == "B") else -1.0) if hp in ("A", "B") \
-            else 1.0
-        hp_is_B = (P.mode == "motor") == (sign > 0)
-        r = {"row": P.line, "point": P.id, "mode": P.mode, "w": abs(P.w) * sign,
-             "n_rpm": abs(P.w) * sign * 30 / math.pi, "dp": P.dp,
+        hp = P.high_port if P.high_port in ("A", "B") else None
+        hp_is_B = hp == "B" if hp else (P.mode == "motor") == (P.w >= 0)
+        r = {"row": P.line, "point": P.id, "mode": P.mode, "w": P.w, "high_port": hp,
+             "n_rpm": P.w * 30 / math.pi, "dp": P.dp,
              "p_LP": P.p_low if P.p_low is not None else np.nan, "V_frac": P.V_frac,
              "mu": np.nan}
         for c in ETAS:
@@ -616,7 +615,8 @@ def write_frame(meas_or_df, path, header_note: str | None = None, V_g_max=None):
     for i in range(len(df)):
         r = df.iloc[i]
         w = float(r["w"]) if "w" in df else float(r["n_rpm"]) * math.pi / 30
-        hp_is_B = (r["mode"] == "motor") == (w >= 0)
+        hp = r.get("high_port")
+        hp_is_B = hp == "B" if hp in ("A", "B") else (r["mode"] == "motor") == (w >= 0)
         d = {"point": str(r.get("point", f"p{i + 1}")), "mode": r["mode"], "n": abs(w),
              "V_frac": float(r["V_frac"]) if "V_frac" in df and np.isfinite(r["V_frac"])
              else 1.0}

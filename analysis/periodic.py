@@ -1,7 +1,7 @@
 """Periodic steady state of a rotating machine, revolution by revolution.
 
-A pump or motor at constant speed settles to a periodic solution of period T = 2 pi / (n_p w)
-at the latest after a few revolutions (the slowest time constants are those of the port
+A pump or motor at constant speed settles to a periodic solution (of one revolution, or of
+one piston pitch for a strictly n_p-symmetric model: ``analysis.rig``) at the latest after a few revolutions (the slowest time constants are those of the port
 volumes and lines). ``PeriodicRunner.run`` integrates one period at a time, starting each
 from the state at the end of the previous one, and stops when the cycle averages of the
 requested outputs change by less than ``tol`` between two successive periods. It reports the
@@ -12,7 +12,7 @@ Convergence test. For every output o, ``|mean_k - mean_{k-1}| <= tol * max(|mean
 |mean_{k-1}|, scale_o)``: relative, with an optional absolute floor ``scale_o`` (``scales``)
 for a mean that passes through zero (the shaft torque of a motor whose friction eats the
 whole theoretical torque at low pressure and part displacement: relative to 0.4 N m the
-integration noise alone is above 1e-5). ``analysis.maps`` sets the floors from the point's
+integration noise alone is above 1e-5). ``analysis.rig.Rig.scales`` sets the floors from the point's
 theoretical torque, flow and power, so that the test reads "every efficiency and every loss
 fraction changes by less than tol"; without ``scales`` the test is purely relative.
 

@@ -356,6 +356,14 @@ class Rig(RigOutputs):
                            "which has no parameter (p_low: a fixed value)", "p_low")
         return mode, swap, s, s * (-1.0 if flip else 1.0)
 
+    def direction(self, mode, high_port) -> float:
+        """+1 or -1: the direction of rotation of a point in ``mode`` whose high pressure is
+        on ``high_port`` (the spec's ``meters`` name its high port at positive speed)."""
+        meters = self.spec.map.get("meters") or {}
+        h0, l0 = meters.get("Q_high", "B"), meters.get("Q_low", "A")
+        at_plus = h0 if (mode or self.mode) == self.mode else l0
+        return 1.0 if high_port == at_plus else -1.0
+
     def axes(self, point: Point) -> dict:
         """The axes' values in SI: speed (rad/s, signed), p_high, p_low, dp (Pa),
         displacement (the parameter's value)."""

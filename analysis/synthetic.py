@@ -46,7 +46,7 @@ def _true_row(rig: Rig, point: Point, rec: dict) -> dict:
     row = {"mode": si["mode"], "n_rpm": point.n, "w": ax["speed"], "V_frac": point.x,
            f"p_{hi}": ax["p_high"], f"p_{lo}": ax["p_low"], "dp": ax["dp"],
            "V_g": si["V_g"], f"Q_{hi}": abs(si["Q_high"]), "M": abs(si["torque"]),
-           "dp_ports": si["dp"]}
+           "dp_ports": si["dp"], "high_port": hi}
     if np.isfinite(si.get("Q_low", np.nan)):
         row[f"Q_{lo}"] = abs(si["Q_low"])
     if np.isfinite(si.get("Q_drain", np.nan)):

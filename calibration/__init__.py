@@ -1,12 +1,10 @@
 """Calibration of unknown parameters (gap heights, friction coefficients) against measured
 efficiencies (issue 7; the seed's section 7, Eq. 36-39).
 
-* :mod:`.measurements` - the measurement CSV format, validation, efficiencies from raw data;
+* measurements: ``analysis.measurements``, the one reader (``.measurements`` re-exports it);
 * :mod:`.problem` - calibration problems declared in YAML;
-* :mod:`.rig` - a rig netlist as a function (operating point, parameters) -> efficiencies,
-  by periodic steady state;
-* :mod:`.fastpath` - which parameters change the states (Jacobian sparsity), re-evaluation
-  of the outputs alone on stored periodic trajectories;
+* :mod:`.rig` - the rig (``analysis.rig.Rig``) as a function (operating point, parameters) ->
+  efficiencies, from fixed reference states; the fast paths are ``analysis.fastpath``;
 * :mod:`.evaluate` - populations of parameter sets over operating points, in parallel, with
   the trajectory cache;
 * :mod:`.optimize` - pymoo GA / NSGA-II by ask and tell, checkpoints, local refinement;
@@ -15,8 +13,8 @@ efficiencies (issue 7; the seed's section 7, Eq. 36-39).
 * :mod:`.spread` - the parameters' spread and identifiability at the optimum;
 * :mod:`.lookup` - first-level lookup tables over the operating point;
 * :mod:`.report` - overlays, error tables, maps, convergence plots, JSON summary;
-* :mod:`.executors` - process pool or Dask executors;
-* :mod:`.synthetic` - synthetic measurements made by the model itself.
+* :mod:`.executors` - ``analysis.parallel``'s executors with the problem's errors;
+* :mod:`.synthetic` - synthetic measurements (``analysis.synthetic``) in the problem's terms.
 
 Format and usage: docs/calibration.md and docs/measurements.md.
 """

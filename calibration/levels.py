@@ -279,10 +279,8 @@ def run_problem(problem: CalibrationProblem, out=None, resume=False, scheduler=N
         fingerprint = rig.payload()["key"]
         if state is not None and state.get("model") not in (None, fingerprint):
             notes.append("the model assembled differently in this process than in the run "
-                         "that wrote the checkpoint (solver/structure.py depends on "
-                         "PYTHONHASHSEED for DAE models): the resumed result may differ from an "
-                         "uninterrupted one in the last digits; run with PYTHONHASHSEED=0 (the "
-                         "hydrospice command does)")
+                         "that wrote the checkpoint (another netlist or hydrospice version?): "
+                         "the resumed result may differ from an uninterrupted one")
         saved = {"refs": _refs_json(E), "model": fingerprint}
         tracks, stage_results = _run_stages(problem, E, stages, tracks, state, ck, saved, pts,
                                             phases, progress)

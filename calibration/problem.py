@@ -8,7 +8,7 @@ per point, Eq. 38-39 summed; one efficiency, their sum, both as two objectives (
 decomposed: gaps against eta_v and frictions against eta_hm), and the optimiser settings.
 
 Every error is a :class:`ProblemError` with ``file:line:column: key.path: what``; checks that
-need the model (parameter names) are made when the rig is built (``rig.Rig.check``).
+need the model (parameter names) are made when the rig is built (``levels.check_parameters``).
 """
 from __future__ import annotations
 

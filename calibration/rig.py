@@ -11,7 +11,7 @@ calibration needs on top:
   V_frac) and, when the row gives the port pressures and the map has a ``p_low``
   parameter, the measured low pressure;
 * **evaluations from a fixed reference state**: each point has a periodic state computed
-  once (at the middle of the bounds); an evaluation integrates ``settle_periods`` periods
+  once (at the rig's own values clipped into the bounds: ``levels.theta_reference``); an evaluation integrates ``settle_periods`` periods
   from it and keeps the next one. The result is a function of (point, parameters) alone -
   not of the evaluation order, the worker, or a previous candidate - so runs are
   reproducible and resumable whatever the parallel schedule;
@@ -371,7 +371,8 @@ class CalRig(_Sim):
         if self.map.disp is None and abs(pt.V_frac - 1.0) > 1e-9:
             raise HydrospiceError(f"{pt.file}:{pt.line}: V_frac {pt.V_frac:g} but the rig has "
                                   "a fixed displacement (no displacement: in its map spec)")
-        sign = -1.0 if pt.w < 0 else 1.0
+        sign = self.map.direction(pt.mode, pt.high_port) if pt.high_port in ("A", "B") \
+            else (-1.0 if pt.w < 0 else 1.0)
         mp = MapPoint(sign * abs(pt.n_rpm), pt.dp / 1e5, pt.V_frac, (), pt.mode, pt.p_low)
         p = np.array(self.map.params(mp), float)
         for i, v in self.fixed.items():

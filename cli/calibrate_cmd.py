@@ -32,25 +32,8 @@ def add_parser(sub):
     return p
 
 
-def _fixed_hash_seed():
-    """Re-execute this command with PYTHONHASHSEED=0 when it is not set: the structural
-    analysis of a DAE model (solver/structure.py, the bipartite matching over string-tagged
-    nodes) depends on Python's per-process string hashing, so two processes can assemble the
-    same netlist differently (another order of the algebraic unknowns, ~1e-6 differences),
-    which would make a resumed run differ from an uninterrupted one. Only for the real
-    command line (sys.argv), never for main([...]) called from Python; same pid (exec)."""
-    import os
-    if os.environ.get("PYTHONHASHSEED") not in (None, "", "random"):
-        return
-    if len(sys.argv) < 2 or sys.argv[1] != "calibrate" or os.environ.get("HYDROSPICE_NO_REEXEC"):
-        return
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    os.execve(sys.executable, [sys.executable, "-m", "hydrospice.cli.main"] + sys.argv[1:], env)
-
-
 def cmd_calibrate(args) -> int:
     from pathlib import Path
-    _fixed_hash_seed()
 
     from hydrospice.calibration import load_problem
     from hydrospice.calibration.levels import run_problem

@@ -7,7 +7,7 @@
 #
 # The dynamometer prescribes the speed, so the friction torque changes the shaft torque
 # (dyno.tau, hence eta_hm) but not the fluid states: a calibration re-evaluates only the
-# outputs on the stored periodic trajectory when only T_c or d change (calibration/fastpath.py
+# outputs on the stored periodic trajectory when only T_c or d change (analysis/fastpath.py
 # finds this from the Jacobian sparsity of the ODE with respect to the parameters).
 #
 # Unlike B1, the piston / bore contact length varies with the stroke (L_pc_variable: true;

@@ -1,4 +1,4 @@
-# Map spec (analysis/maps.py) of the calibration rig calibration_fluid_rig.yaml: which
+# Rig spec (docs/rig.md, hydrospice.analysis.rigspec) of the calibration rig calibration_fluid_rig.yaml: which
 # parameters set the operating point and which outputs give the efficiencies. Used by the
 # calibration problems calibration_fluid_*.yaml (rig: {map: calibration_fluid_rig_map.yaml})
 # and by `hydrospice map netlists/calibration_fluid_rig.yaml`.

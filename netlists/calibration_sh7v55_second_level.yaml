@@ -10,7 +10,7 @@
 # it appears in (h_PC: the leakage and the viscous force of Eq. 17; h_CV: both kidneys'
 # leakage and the block's viscous moment).
 #
-# The model's structure (calibration/fastpath.py) classifies: the gaps are state parameters
+# The model's structure (analysis/fastpath.py) classifies: the gaps are state parameters
 # (they act on eta_v), f_pi_cb and f_pi_sh enter only the pistons' mechanical equilibrium - an
 # algebraic block the fluid states never see (re-solved by Newton on stored trajectories) -
 # and C_d, f_roll are output-only. mode auto therefore decomposes: the gaps against eta_v,

@@ -24,8 +24,8 @@
 #                 motor carries the load at 200 bar (V_g = 2 pi T / (dp eta_hm), ~18 deg)
 #   t_load        PRESSURE-CONTROLLED RESPONSE: the load torque steps up by 30 N m; the
 #                 pressure rises, the controller swivels out until p_line is back at p_set
-# beta is the plate's state motor.plate.beta.u (plotted; the unit exposes no beta port, so
-# the controller uses only the pressure, as a hydraulic HA control does).
+# beta is the plate's state motor.plate.beta.u (plotted); the unit exposes it as the signal
+# port beta, but this controller uses only the pressure, as a hydraulic HA control does.
 name: fullunit_motor_control
 description: full variable bent-axis motor, dynamic plate, servo and pressure (HA-type) displacement control; displacement step and load step
 

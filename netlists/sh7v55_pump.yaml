@@ -8,10 +8,8 @@
 #
 # (tests/test_circuits_full_unit.py does exactly that). Inside, a -> unit.B and b -> unit.A:
 # the unit turning in +phi pumps from B to A (a motor with B high turns in +phi). beta sets
-# the displacement V_g = 61 cm^3 sin(beta) / sin(25 deg) (7.97 deg: 20 cm^3/rev); mind the
-# unit's KNOWN LIMITATION at part displacement (netlists/sh7v55_unit.yaml: its internal
-# power balance misses, more at small beta) - the circuit's own bookkeeping (flows,
-# pressures, port powers) is not affected.
+# the displacement V_g = 61 cm^3 sin(beta) / sin(25 deg) (7.97 deg: 20 cm^3/rev); the unit's
+# power balance closes at every displacement (docs/bentaxis-mechanics.md).
 description: SH7V55-like full bent-axis unit as a drop-in pump (ports a, b, shaft like hydraulic.IdealPumpMotor, plus case)
 
 parameters:

@@ -25,9 +25,10 @@ from .netlist_settings import top_settings
 from .plugins import import_plugin
 from .yamlmarks import imark, kmark, mark_of, marked, parse_yaml, read_yaml, vmark, without
 
-#: keys of a netlist file (top level or used as a sub-netlist)
+#: keys of a netlist file (top level or used as a sub-netlist); ``map:`` is a rig's spec
+#: written into its netlist (read by hydrospice.analysis.rigspec; the circuit ignores it)
 TOP_KEYS = ("name", "description", "plugins", "parameters", "fluid", "media", "components",
-            "subcircuits", "connections", "closed", "ports", "simulation", "plots")
+            "subcircuits", "connections", "closed", "ports", "simulation", "plots", "map")
 #: keys of an inline sub-netlist definition under ``subcircuits:``
 SUBCIRCUIT_KEYS = ("description", "plugins", "parameters", "components", "subcircuits",
                    "connections", "closed", "ports")
