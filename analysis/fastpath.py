@@ -182,14 +182,18 @@ class AlgebraicSolver:
         fast = ca.rootfinder("rf_cal_fast", "fast_newton", g, {
             "error_on_fail": False, "max_iter": 50, "abstol": float(abstol),
             "abstolStep": float(abstol_step)})
-        self.fast = _compiled(fast, g) if jit and shutil.which("gcc") else fast
+        # the solution and its residual in one call (compiled together with jit): the
+        # check that fast_newton converged costs no second pass over the columns
+        zz = ca.MX.sym("z", g.size1_in(0))
+        pp = ca.MX.sym("q", g.size1_in(1))
+        zsol = fast(zz, pp)
+        both = ca.Function("rf_cal_both", [zz, pp], [zsol, g(zsol, pp)])
+        self.fast = _compiled(both) if jit and shutil.which("gcc") else both
         self._maps = {}
-        self._g_maps = {}
 
     def _map(self, N):
         if N not in self._maps:
             self._maps[N] = self.fast.map(N, "serial")
-            self._g_maps[N] = self.g.map(N)
         return self._maps[N]
 
     def solve_path(self, t, X, z0, p):
@@ -214,11 +218,10 @@ class AlgebraicSolver:
         N = g * k
         par = np.vstack([np.tile(X, (1, k)), np.repeat(P, g, axis=1), np.tile(t, k)[None, :]])
         Zg = np.tile(Z, (1, k))
-        Zs = np.array(self._map(N)(Zg, par))
-        ok = np.all(np.isfinite(Zs), axis=0)
-        if ok.any():
-            r = np.abs(np.array(self._g_maps[N](np.where(ok[None, :], Zs, 0.0), par)))
-            ok &= r.max(axis=0, initial=0.0) <= Z_TOL
+        Zs, R = self._map(N)(Zg, par)
+        Zs, R = np.array(Zs), np.abs(np.array(R))
+        ok = np.all(np.isfinite(Zs), axis=0) & np.all(np.isfinite(R), axis=0)
+        ok &= np.where(ok, R.max(axis=0, initial=0.0), np.inf) <= Z_TOL
         if not ok.all():
             bad = np.nonzero(~ok)[0]
             Zs[:, bad] = self.newton.columns(Zg[:, bad], par[:, bad], keep=False)
@@ -226,14 +229,14 @@ class AlgebraicSolver:
         return np.where(ok[None, :], Zs, np.nan)
 
 
-def _compiled(fast, g):
-    """``fast`` C-compiled (its own JIT: a rootfinder, not an integrator); ``fast`` itself
-    without a working compiler."""
-    zz = ca.MX.sym("z", g.size1_in(0))
-    pp = ca.MX.sym("q", g.size1_in(1))
+def _compiled(fast):
+    """``fast`` (z, q) -> outputs, C-compiled (its own JIT: a rootfinder, not an
+    integrator); ``fast`` itself without a working compiler."""
+    zz = ca.MX.sym("z", fast.size1_in(0))
+    pp = ca.MX.sym("q", fast.size1_in(1))
     try:
         with in_temp_dir():
-            return ca.Function("rf_cal_jit", [zz, pp], [fast(zz, pp)], {
+            return ca.Function("rf_cal_jit", [zz, pp], fast(zz, pp), {
                 "jit": True, "compiler": "shell",
                 "jit_options": {"flags": ["-O2"], "verbose": False,
                                 "directory": tempfile.gettempdir() + "/"}})
