@@ -71,8 +71,8 @@ class RigOutputs:
             u == "kg/s" for L in self.losses.values() for (_, _, u) in L) or any(
             v[3] == "kg/s" for v in self.ripple.values())
         if needs_rho and self.rho_name not in self.names:
-            raise self.err(f"mass flows need the density parameter rho: (default fluid.rho0, "
-                           f"not in the model)" + _closest(self.rho_name, self.names), "rho")
+            raise self.err("mass flows need the density parameter rho: (default fluid.rho0, "
+                           "not in the model)" + _closest(self.rho_name, self.names), "rho")
         self._setup_port_flows(s.get("meters") or {})
         names = [v[0] for v in self.outputs.values()]
         names += [a for L in self.port_flows.values() for (a, _) in L]

@@ -17,7 +17,6 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass, field
 
-import casadi as ca
 import networkx as nx
 
 from hydrospice.components import Builder, SymbolTable
