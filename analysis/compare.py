@@ -77,8 +77,7 @@ def _frame_distortion(extra_error):
         for k in ("Q_HP", "Q_LP", "Q_dr", "M"):
             if k in df:
                 row[k] = float(df[k].iat[0])
-        hi = max((k for k in row if k.startswith("p_") and k[2:] in ("A", "B")),
-                 key=lambda k: row[k])[2:]
+        hi = row["high_port"]
         lo = "A" if hi == "B" else "B"
         row[f"Q_{hi}"], row[f"Q_{lo}"] = row["Q_HP"], row.get("Q_LP", np.nan)
     return on_row

@@ -359,10 +359,10 @@ class RigEvaluator:
             return np.array(idx, int)
         xi, zi = match(mx, ox), match(mz, oz)
         m, o = self.model, other.model
+        p0 = m.param_values               # this model's own states start at their starts
+        x0 = np.array(m.x0(p0)).ravel()
+        z0 = np.array(m.z0(p0)).ravel() if not m.is_ode else np.zeros(0)
         for key, st in other.cache.items():
-            p0 = m.param_values
-            x0 = np.array(m.x0(p0)).ravel()
-            z0 = np.array(m.z0(p0)).ravel() if not m.is_ode else np.zeros(0)
             xs = np.where(xi >= 0, np.asarray(st.xs)[np.maximum(xi, 0)] *
                           o.x_nom[np.maximum(xi, 0)] / m.x_nom, x0) if len(xi) else x0
             zs = np.where(zi >= 0, np.asarray(st.zs)[np.maximum(zi, 0)] *

@@ -13,7 +13,7 @@ the spec so that the framework can be checked against it and timed against it.
 
 Usage::
 
-    python bench/b1_scipy_reference.py        # spec: ../shared/benchmarks/B1-bent-axis-fluid.yaml
+    python bench/b1_scipy_reference.py        # spec: bench/data/B1-bent-axis-fluid.yaml
     python bench/b1_scipy_reference.py --spec PATH [--rtol 1e-6] [--jac fd]
 
 It prints ONE JSON object (see ``run_b1_scipy`` for the keys).
@@ -101,13 +101,11 @@ import numpy as np
 import yaml
 from scipy.integrate import solve_ivp
 
-DEFAULT_SPEC = (
-    Path(__file__).resolve().parent.parent / ".." / "shared" / "benchmarks" / "B1-bent-axis-fluid.yaml"
-).resolve()
+DEFAULT_SPEC = Path(__file__).resolve().parent / "data" / "B1-bent-axis-fluid.yaml"
 
 
 def load_spec(path: str | Path | None = None) -> dict:
-    """Load the B1 YAML parameter file (default: the shared benchmark file)."""
+    """Load the B1 YAML parameter file (default: the copy in bench/data)."""
     p = Path(path) if path is not None else DEFAULT_SPEC
     with open(p, "r", encoding="utf-8") as fh:
         return yaml.safe_load(fh)
